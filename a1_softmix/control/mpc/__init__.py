@@ -1,0 +1,1 @@
+"""Convex-MPC baseline controller (Di Carlo et al. 2018)."""

@@ -1,0 +1,1 @@
+"""Robot batches, the multi-process pool, and the rsl-rl adapter."""

@@ -1,0 +1,1 @@
+"""PyBullet worlds, terrains and the robot state they report."""

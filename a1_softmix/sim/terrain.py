@@ -1,0 +1,79 @@
+"""Ground for one PyBullet world: the paper's flat plane or uneven heightfield.
+
+Every static ground part is put in collision group 1 with mask 2 and robots in group 2
+with mask 1, so ground parts never collide with each other (a heightfield that may
+touch the plane was measured 30x slower, shared/FACTS.md) and robots never collide
+with each other (the paper disables robot-robot collisions).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pybullet as pb
+import pybullet_data
+
+GROUND_GROUP, GROUND_MASK = 1, 2
+ROBOT_GROUP, ROBOT_MASK = 2, 1
+
+
+@dataclass
+class TerrainConfig:
+    name: str = "flat"
+    friction: float = 10.0  # lateral friction of the ground (paper: 10.0)
+    restitution: float = 0.0
+    uneven: bool = False
+    height_range: float = 0.05  # heights ~ U(-h, h) [m]
+    grid: float = 0.2  # heightfield cell size [m]
+    margin: float = 35.0  # heightfield extends this far beyond the spawn grid [m]
+    seed: int = 0  # terrain seed (fixed: the same ground for training and evaluation)
+
+
+def heightfield_heights(cfg: TerrainConfig, half_extent: float) -> np.ndarray:
+    """Seeded heights (rows, cols) [m] on a square grid centred at the world origin.
+
+    The grid is a function of (seed, cell size, extent) only, so every world built
+    with the same config sees the same ground at the same (x, y).
+    """
+    n = 2 * int(np.ceil(half_extent / cfg.grid)) + 1
+    rng = np.random.default_rng(cfg.seed)
+    return rng.uniform(-cfg.height_range, cfg.height_range, size=(n, n))
+
+
+def _ground_part(client: int, body: int, cfg: TerrainConfig) -> None:
+    pb.changeDynamics(
+        body, -1, lateralFriction=cfg.friction, restitution=cfg.restitution, physicsClientId=client
+    )
+    pb.setCollisionFilterGroupMask(body, -1, GROUND_GROUP, GROUND_MASK, physicsClientId=client)
+
+
+def build_ground(client: int, cfg: TerrainConfig, half_extent: float) -> list[int]:
+    """Create the ground in ``client``; returns the body ids of its parts.
+
+    Args:
+        half_extent: half the side of the square the robots spawn in [m]; the
+            heightfield covers it plus ``cfg.margin`` on every side.
+    """
+    pb.setAdditionalSearchPath(pybullet_data.getDataPath(), physicsClientId=client)
+    plane = pb.loadURDF("plane.urdf", physicsClientId=client)
+    _ground_part(client, plane, cfg)
+    bodies = [plane]
+    if cfg.uneven:
+        h = heightfield_heights(cfg, half_extent + cfg.margin)
+        rows, cols = h.shape
+        shape = pb.createCollisionShape(
+            pb.GEOM_HEIGHTFIELD,
+            meshScale=[cfg.grid, cfg.grid, 1.0],
+            heightfieldData=h.ravel(order="C").tolist(),
+            numHeightfieldRows=rows,
+            numHeightfieldColumns=cols,
+            physicsClientId=client,
+        )
+        # Bullet centres a heightfield between its min and max height: shift it back
+        # so that heights are absolute.
+        z = 0.5 * (h.max() + h.min())
+        field = pb.createMultiBody(0, shape, basePosition=[0, 0, z], physicsClientId=client)
+        _ground_part(client, field, cfg)
+        bodies.append(field)
+    return bodies

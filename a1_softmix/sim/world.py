@@ -1,0 +1,168 @@
+"""One PyBullet world (a DIRECT client) holding many A1 robots on one ground."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pybullet as pb
+import pybullet_data
+
+from a1_softmix import robot
+from a1_softmix.sim import terrain as terrain_mod
+from a1_softmix.sim.state import RobotState
+
+
+@dataclass
+class SimConfig:
+    dt: float = 0.005  # physics step [s]
+    decimation: int = 4  # physics steps per policy step (policy dt 0.02 s)
+    spacing: float = 1.5  # distance between spawn points [m]
+    robots_per_world: int = 64  # larger worlds slow PyBullet down (FACTS: 256 -> 4.6k/s)
+    solver_iterations: int = 50
+
+
+def spawn_xy(global_ids: np.ndarray, num_total: int, spacing: float) -> np.ndarray:
+    """Spawn point (k, 2) [m] of each robot, on a square grid centred at the origin.
+
+    Depends only on the robot's global index, so a robot is in the same place
+    whichever worker or world holds it.
+    """
+    cols = int(np.ceil(np.sqrt(num_total)))
+    ids = np.asarray(global_ids)
+    grid = np.stack([ids // cols, ids % cols], axis=-1).astype(float)
+    return (grid - 0.5 * (cols - 1)) * spacing
+
+
+class World:
+    """Robots ``global_ids`` of ``num_total`` in one PyBullet client.
+
+    Every method works on all robots of the world at once; arrays are indexed by the
+    robot's position in ``global_ids``.
+    """
+
+    def __init__(
+        self,
+        global_ids: np.ndarray,
+        num_total: int,
+        sim: SimConfig,
+        terrain: terrain_mod.TerrainConfig,
+    ):
+        self.n = len(global_ids)
+        self.client = pb.connect(pb.DIRECT)
+        c = self.client
+        pb.setAdditionalSearchPath(pybullet_data.getDataPath(), physicsClientId=c)
+        pb.setGravity(0, 0, -robot.GRAVITY, physicsClientId=c)
+        pb.setPhysicsEngineParameter(
+            fixedTimeStep=sim.dt, numSolverIterations=sim.solver_iterations, physicsClientId=c
+        )
+        self.spawn = spawn_xy(global_ids, num_total, sim.spacing)
+        half = 0.5 * spacing_extent(num_total, sim.spacing)
+        self.ground = terrain_mod.build_ground(c, terrain, half)
+        self.bodies: list[int] = []
+        for xy in self.spawn:
+            b = pb.loadURDF(
+                robot.URDF,
+                [xy[0], xy[1], robot.STANDING_HEIGHT],
+                flags=pb.URDF_USE_INERTIA_FROM_FILE,
+                physicsClientId=c,
+            )
+            self.bodies.append(b)
+        self._find_ids(self.bodies[0])
+        for b in self.bodies:
+            for link in range(-1, pb.getNumJoints(b, physicsClientId=c)):
+                pb.setCollisionFilterGroupMask(
+                    b, link, terrain_mod.ROBOT_GROUP, terrain_mod.ROBOT_MASK, physicsClientId=c
+                )
+            # Disable the default velocity motors so torque control is pure.
+            pb.setJointMotorControlArray(
+                b, self.joint_ids, pb.VELOCITY_CONTROL, forces=[0.0] * 12, physicsClientId=c
+            )
+
+    def _find_ids(self, body: int) -> None:
+        names = {}
+        for j in range(pb.getNumJoints(body, physicsClientId=self.client)):
+            info = pb.getJointInfo(body, j, physicsClientId=self.client)
+            names[info[1].decode()] = j
+            names[info[12].decode()] = j  # child link name -> link index
+        self.joint_ids = [names[n] for n in robot.JOINT_NAMES]
+        self.toe_ids = [names[n] for n in robot.TOE_LINK_NAMES]
+        self._toe_slot = {link: i for i, link in enumerate(self.toe_ids)}
+
+    # --- writing -------------------------------------------------------------------
+    def reset_robots(self, idx, base_pos, base_quat, q, base_lin_vel=None, base_ang_vel=None):
+        """Place robots ``idx`` (k,) at base_pos (k,3) [m], base_quat (k,4), joints q (k,12)."""
+        c = self.client
+        for k, i in enumerate(idx):
+            b = self.bodies[i]
+            pb.resetBasePositionAndOrientation(b, base_pos[k], base_quat[k], physicsClientId=c)
+            lin = [0, 0, 0] if base_lin_vel is None else base_lin_vel[k]
+            ang = [0, 0, 0] if base_ang_vel is None else base_ang_vel[k]
+            pb.resetBaseVelocity(b, lin, ang, physicsClientId=c)
+            pb.resetJointStatesMultiDof(
+                b,
+                self.joint_ids,
+                targetValues=[[v] for v in q[k]],
+                targetVelocities=[[0.0]] * 12,
+                physicsClientId=c,
+            )
+
+    def apply_torques(self, tau: np.ndarray) -> None:
+        """tau: (n, 12) [N·m], already clipped to the limits."""
+        c, ids, mode = self.client, self.joint_ids, pb.TORQUE_CONTROL
+        for b, t in zip(self.bodies, tau.tolist()):
+            pb.setJointMotorControlArray(b, ids, mode, forces=t, physicsClientId=c)
+
+    def step(self) -> None:
+        pb.stepSimulation(physicsClientId=self.client)
+
+    # --- reading -------------------------------------------------------------------
+    def read_joints(self, q: np.ndarray, dq: np.ndarray) -> None:
+        """Fill q, dq (n, 12) in place [rad, rad/s]."""
+        c, ids = self.client, self.joint_ids
+        for i, b in enumerate(self.bodies):
+            js = pb.getJointStates(b, ids, physicsClientId=c)
+            q[i] = [s[0] for s in js]
+            dq[i] = [s[1] for s in js]
+
+    def read_base(self, state: RobotState, sl: slice) -> None:
+        """Fill the base pose and world-frame velocities of state[sl]."""
+        c = self.client
+        for k, b in enumerate(self.bodies):
+            pos, quat = pb.getBasePositionAndOrientation(b, physicsClientId=c)
+            lin, ang = pb.getBaseVelocity(b, physicsClientId=c)
+            i = sl.start + k
+            state.base_pos[i] = pos
+            state.base_quat[i] = quat
+            state.base_lin_vel[i] = lin
+            state.base_ang_vel[i] = ang
+
+    def read_contacts(self, foot_force: np.ndarray, trunk_contact: np.ndarray) -> None:
+        """Fill foot_force (n, 4, 3) [N, world axes] and trunk_contact (n,) bool in place."""
+        c, slot = self.client, self._toe_slot
+        foot_force[:] = 0.0
+        trunk_contact[:] = False
+        for i, b in enumerate(self.bodies):
+            for cp in pb.getContactPoints(bodyA=b, physicsClientId=c):
+                link = cp[3]
+                if link == -1:
+                    trunk_contact[i] = True
+                    continue
+                s = slot.get(link)
+                if s is None:
+                    continue
+                # Force on the robot: normal (on B, pointing to A) plus both frictions.
+                foot_force[i, s] += (
+                    cp[9] * np.asarray(cp[7])
+                    + cp[10] * np.asarray(cp[11])
+                    + cp[12] * np.asarray(cp[13])
+                )
+
+    def close(self) -> None:
+        if pb.isConnected(self.client):
+            pb.disconnect(self.client)
+
+
+def spacing_extent(num_total: int, spacing: float) -> float:
+    """Side [m] of the square the spawn grid of ``num_total`` robots covers."""
+    return (int(np.ceil(np.sqrt(num_total))) - 1) * spacing

@@ -1,0 +1,1 @@
+"""The paper's tasks: reward terms, commands, terminations (configured in conf/task/)."""
