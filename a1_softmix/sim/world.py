@@ -19,7 +19,9 @@ class SimConfig:
     decimation: int = 4  # physics steps per policy step (policy dt 0.02 s)
     spacing: float = 1.5  # distance between spawn points [m]
     robots_per_world: int = 64  # larger worlds slow PyBullet down (FACTS: 256 -> 4.6k/s)
-    solver_iterations: int = 50
+    # 20 instead of PyBullet's 50: 1.1x faster on flat, 1.4x on uneven ground (measured with
+    # 32 robots), and a standing robot stays stable.
+    solver_iterations: int = 20
 
 
 def spawn_xy(global_ids: np.ndarray, num_total: int, spacing: float) -> np.ndarray:
@@ -54,7 +56,14 @@ class World:
         pb.setAdditionalSearchPath(pybullet_data.getDataPath(), physicsClientId=c)
         pb.setGravity(0, 0, -robot.GRAVITY, physicsClientId=c)
         pb.setPhysicsEngineParameter(
-            fixedTimeStep=sim.dt, numSolverIterations=sim.solver_iterations, physicsClientId=c
+            fixedTimeStep=sim.dt,
+            numSolverIterations=sim.solver_iterations,
+            # A residual-based early exit couples the robots of one world (it stops on
+            # the world's total residual); always iterate fully so each robot's physics
+            # is the same whichever world holds it.
+            solverResidualThreshold=0.0,
+            deterministicOverlappingPairs=1,
+            physicsClientId=c,
         )
         self.spawn = spawn_xy(global_ids, num_total, sim.spacing)
         half = 0.5 * spacing_extent(num_total, sim.spacing)

@@ -1,0 +1,80 @@
+"""Shared entry-point plumbing: early checks of group names, one-line errors, run info."""
+
+from __future__ import annotations
+
+import functools
+import subprocess
+import sys
+from pathlib import Path
+
+from a1_softmix.config import CONF_DIR, group_options
+from a1_softmix.control.stack import ConfigError
+
+CHECKED_GROUPS = ("task", "terrain", "controller", "scale", "env", "train", "eval")
+
+
+def check_group_overrides(argv: list[str]) -> None:
+    """Reject unknown config-group options (e.g. terrain=hilly) in one line, before Hydra.
+
+    Handles +group=, ++group= and multirun comma lists (terrain=flat,uneven).
+    """
+    for arg in argv:
+        if "=" not in arg or arg.startswith("hydra"):
+            continue
+        key, value = arg.split("=", 1)
+        key = key.lstrip("+~")
+        if key not in CHECKED_GROUPS:
+            continue
+        allowed = group_options(key)
+        for v in value.split(","):
+            v = v.strip()
+            if v and v not in allowed:
+                raise ConfigError(f"{key}={v}: unknown {key}; allowed: {', '.join(allowed)}")
+
+
+def die(msg: str, code: int = 2) -> None:
+    print(f"error: {msg}", file=sys.stderr)
+    sys.exit(code)
+
+
+def entry(main):
+    """Wrap a Hydra main: check argv first; turn ConfigError into one line and exit 2."""
+
+    @functools.wraps(main)
+    def wrapper():
+        try:
+            check_group_overrides(sys.argv[1:])
+        except ConfigError as e:
+            die(str(e))
+        main()
+
+    return wrapper
+
+
+def one_line_errors(fn):
+    """Decorator for the body of a Hydra task function."""
+
+    @functools.wraps(fn)
+    def wrapper(*args, **kwargs):
+        try:
+            return fn(*args, **kwargs)
+        except ConfigError as e:
+            die(str(e))
+
+    return wrapper
+
+
+def git_commit() -> str:
+    """The checkout's commit, with '-dirty' when tracked files have changed."""
+    root = Path(__file__).resolve().parent.parent
+    try:
+        sha = subprocess.run(["git", "rev-parse", "HEAD"], cwd=root, capture_output=True, text=True,
+                             check=True).stdout.strip()
+        dirty = subprocess.run(["git", "status", "--porcelain", "-uno"], cwd=root, capture_output=True,
+                               text=True).stdout.strip()
+        return sha + ("-dirty" if dirty else "")
+    except (OSError, subprocess.CalledProcessError):
+        return "unknown"
+
+
+__all__ = ["CONF_DIR", "check_group_overrides", "die", "entry", "git_commit", "one_line_errors"]

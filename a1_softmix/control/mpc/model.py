@@ -1,0 +1,95 @@
+"""The MPC's rigid-body model, read from the URDF (never typed by hand)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import lru_cache
+
+import numpy as np
+
+from a1_softmix import robot
+
+
+@dataclass(frozen=True)
+class BodyModel:
+    """Lumped model of the whole robot in its standing pose.
+
+    mass: sum of every link's mass [kg].
+    inertia: (3, 3) composite inertia of all links about the whole-robot COM, trunk
+        axes [kg m²] (legs in the standing pose; they move, the model does not).
+    com: (3,) whole-robot COM relative to the trunk COM, trunk axes [m].
+        PyBullet's base position is the trunk COM; the legs pull the true COM down.
+    """
+
+    mass: float
+    inertia: np.ndarray
+    com: np.ndarray
+    trunk_com: np.ndarray  # (3,) trunk COM in the trunk frame [m] (PyBullet's base position)
+
+
+def _quat_matrix(quat) -> np.ndarray:
+    x, y, z, w = quat
+    return np.array(
+        [
+            [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+            [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+            [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
+        ]
+    )
+
+
+@lru_cache(maxsize=4)
+def _read_urdf(joint_pos: tuple[float, ...]) -> tuple[float, tuple, tuple, tuple]:
+    import pybullet as pb
+    import pybullet_data
+
+    cid = pb.connect(pb.DIRECT)
+    try:
+        pb.setAdditionalSearchPath(pybullet_data.getDataPath(), physicsClientId=cid)
+        body = pb.loadURDF(robot.URDF, [0, 0, 1], physicsClientId=cid)
+        names = {
+            pb.getJointInfo(body, j, physicsClientId=cid)[1].decode(): j
+            for j in range(pb.getNumJoints(body, physicsClientId=cid))
+        }
+        for name, angle in zip(robot.JOINT_NAMES, joint_pos):
+            pb.resetJointState(body, names[name], angle, physicsClientId=cid)
+        base_pos, base_orn = pb.getBasePositionAndOrientation(body, physicsClientId=cid)
+        R_base = _quat_matrix(base_orn)
+        links = []  # (mass, COM world, inertia world) of every link, base first
+        for link in range(-1, pb.getNumJoints(body, physicsClientId=cid)):
+            info = pb.getDynamicsInfo(body, link, physicsClientId=cid)
+            mass, diag = info[0], np.array(info[2])
+            if link == -1:
+                trunk_com = tuple(info[3])
+                pos = np.array(base_pos)
+                R = R_base @ _quat_matrix(info[4])  # principal axes of the trunk
+            else:
+                ls = pb.getLinkState(body, link, computeForwardKinematics=True, physicsClientId=cid)
+                pos, R = np.array(ls[0]), _quat_matrix(ls[1])  # COM frame
+            links.append((mass, pos, R @ np.diag(diag) @ R.T))
+    finally:
+        pb.disconnect(cid)
+    mass = sum(m for m, _, _ in links)
+    com = sum(m * p for m, p, _ in links) / mass
+    inertia = np.zeros((3, 3))
+    for m, p, I in links:  # parallel-axis theorem about the whole COM
+        d = p - com
+        inertia += I + m * (d @ d * np.eye(3) - np.outer(d, d))
+    # World -> trunk axes, relative to the trunk COM.
+    com_trunk = R_base.T @ (com - np.array(base_pos))
+    inertia_trunk = R_base.T @ inertia @ R_base
+    return mass, tuple(map(tuple, inertia_trunk)), tuple(com_trunk), trunk_com
+
+
+def body_model(joint_pos: np.ndarray = robot.DEFAULT_JOINT_POS) -> BodyModel:
+    """Read mass, composite inertia and COM offset from pybullet_data's A1 URDF.
+
+    Uses its own PyBullet DIRECT client (no simulator is needed); cached per pose.
+
+    Args:
+        joint_pos: (12,) pose of the legs [rad], robot joint order.
+    """
+    mass, inertia, com, trunk_com = _read_urdf(tuple(float(a) for a in joint_pos))
+    return BodyModel(
+        mass=mass, inertia=np.array(inertia), com=np.array(com), trunk_com=np.array(trunk_com)
+    )

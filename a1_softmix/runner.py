@@ -1,0 +1,74 @@
+"""rsl-rl's OnPolicyRunner with a progress bar instead of its per-iteration text block,
+checkpoints found by iteration, and a weights CSV (the data of the paper's figs. 3-4)."""
+
+from __future__ import annotations
+
+import contextlib
+import csv
+import io
+import re
+import statistics
+from pathlib import Path
+
+from rsl_rl.runners import OnPolicyRunner
+from rsl_rl.utils.logger import Logger
+from tqdm import tqdm
+
+
+class _ProgressLogger(Logger):
+    """Logger whose console output is one tqdm bar: iteration, ETA, mean reward."""
+
+    bar: tqdm | None = None
+
+    def log(self, it, *args, **kwargs):  # noqa: D401 - same signature as Logger.log
+        with contextlib.redirect_stdout(io.StringIO()):
+            super().log(it, *args, **kwargs)
+        if self.bar is not None:
+            postfix = {}
+            if len(self.rewbuffer):
+                postfix["reward"] = f"{statistics.mean(self.rewbuffer):.2f}"
+                postfix["ep_len"] = f"{statistics.mean(self.lenbuffer):.0f}"
+            self.bar.set_postfix(postfix, refresh=False)
+            self.bar.update(1)
+
+
+class Runner(OnPolicyRunner):
+    def __init__(self, env, train_cfg: dict, log_dir: str | None, device: str = "cpu"):
+        super().__init__(env, train_cfg, log_dir, device)
+        self.logger.__class__ = _ProgressLogger  # same state, quieter console
+
+    def learn_with_bar(self, total_iterations: int) -> None:
+        """Train until ``total_iterations`` iterations are done, from wherever we are."""
+        start = self.current_learning_iteration
+        with tqdm(total=total_iterations, initial=start, desc="train", unit="it", dynamic_ncols=True) as bar:
+            self.logger.bar = bar
+            self.learn(total_iterations - start)
+            self.logger.bar = None
+
+
+CKPT = re.compile(r"model_(\d+)\.pt$")
+
+
+def checkpoints(run_dir: Path) -> list[tuple[int, Path]]:
+    """(iteration, path) of every model_<it>.pt in run_dir, oldest first."""
+    out = []
+    for p in Path(run_dir).glob("model_*.pt"):
+        m = CKPT.search(p.name)
+        if m:
+            out.append((int(m.group(1)), p))
+    return sorted(out)
+
+
+class WeightsCSV:
+    """Appends the robots' mean mixing weights every ``every`` env steps."""
+
+    def __init__(self, path: Path, names: list[str], every: int):
+        self.path, self.names, self.every = Path(path), names, every
+        if names and not self.path.exists():
+            with self.path.open("w", newline="") as f:
+                csv.writer(f).writerow(["env_step", *names])
+
+    def __call__(self, step: int, means) -> None:
+        if self.names and step % self.every == 0:
+            with self.path.open("a", newline="") as f:
+                csv.writer(f).writerow([step, *[f"{m:.6f}" for m in means]])

@@ -1,0 +1,158 @@
+"""Train a policy with rsl-rl's PPO: ``python -m a1_softmix.train +task=velocity terrain=uneven``.
+
+The run directory is Hydra's (runs/<scale>/<task>_<terrain>_<controller>/seed<seed>):
+it holds the resolved config, TensorBoard logs, model_<it>.pt checkpoints, weights.csv,
+the exported policy and summary.json. Rerunning the same command resumes an
+interrupted run (resume=auto) and skips a finished one.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import time
+from pathlib import Path
+
+import hydra
+import numpy as np
+import torch
+from hydra.core.hydra_config import HydraConfig
+from omegaconf import OmegaConf
+
+from a1_softmix import cli
+from a1_softmix.config import batch_spec, register_configs, validate
+from a1_softmix.control.stack import ConfigError, ControllerStack
+from a1_softmix.envs.vecenv import A1VecEnv
+from a1_softmix.runner import Runner, WeightsCSV, checkpoints
+
+register_configs()
+
+
+def rsl_rl_config(cfg) -> dict:
+    """The plain dict OnPolicyRunner wants (it mutates it: always a fresh copy)."""
+    t = OmegaConf.to_container(cfg.train, resolve=True)
+    return {
+        "num_steps_per_env": t["num_steps_per_env"],
+        "save_interval": t["save_interval"],
+        "obs_groups": {"actor": ["policy"], "critic": ["policy"]},
+        "algorithm": t["algorithm"],
+        "actor": t["actor"],
+        "critic": t["critic"],
+        "logger": "tensorboard",
+        "run_name": cfg.run_name,
+    }
+
+
+def resolve_resume(cfg, run_dir: Path) -> Path | None:
+    """The checkpoint to continue from, or None to start fresh; checked before any work."""
+    found = checkpoints(run_dir)
+    r = cfg.resume
+    if r in (False, "false", None):
+        return None
+    if r in (True, "true"):
+        if not found:
+            raise ConfigError(f"resume=true: no model_<it>.pt to resume in {run_dir}")
+        return found[-1][1]
+    if r == "auto":
+        return found[-1][1] if found else None
+    p = Path(str(r))
+    if not p.is_file():
+        raise ConfigError(f"resume={r}: no such checkpoint file; give true, false, auto or a model_<it>.pt path")
+    return p
+
+
+def _sigterm_as_interrupt(*_):
+    raise KeyboardInterrupt
+
+
+@hydra.main(config_path="../conf", config_name="config", version_base="1.3")
+@cli.one_line_errors
+def main(cfg) -> dict | None:
+    validate(cfg)
+    run_dir = Path(HydraConfig.get().runtime.output_dir)
+    if not cfg.controller.trainable:
+        print(f"controller={cfg.controller.name} is evaluated, not trained: "
+              f"python -m a1_softmix.evaluate +task={cfg.task.name} terrain={cfg.terrain.name} "
+              f"controller={cfg.controller.name}")
+        return None
+    final = run_dir / f"model_{cfg.train.max_iterations - 1}.pt"
+    if final.exists() and (run_dir / "summary.json").exists():
+        print(f"already trained: {run_dir} (delete it to train again)")
+        return json.loads((run_dir / "summary.json").read_text())
+    ckpt = resolve_resume(cfg, run_dir)
+    if ckpt is not None:
+        try:
+            saved = torch.load(ckpt, weights_only=False, map_location="cpu")
+            saved["iter"]
+        except Exception as e:  # noqa: BLE001 - any unreadable file is the same error
+            raise ConfigError(f"resume: {ckpt} is not a readable rsl-rl checkpoint ({type(e).__name__})") from None
+
+    torch.set_num_threads(cfg.train.torch_threads)
+    torch.manual_seed(cfg.seed)
+    np.random.seed(cfg.seed)
+    signal.signal(signal.SIGTERM, _sigterm_as_interrupt)
+    spec = batch_spec(cfg, cfg.env.num_envs, cfg.seed, "none")
+    weight_names = list(ControllerStack(spec.controller, 1, spec.sim.dt).weights())
+    env = A1VecEnv(spec, cfg.env.num_workers, OmegaConf.to_container(cfg, resolve=True),
+                   cfg.env.worker_timeout_s)
+    env.on_step = WeightsCSV(run_dir / "weights.csv", weight_names, cfg.train.weights_every_steps)
+    env.weight_names = weight_names
+    t0 = time.time()
+    try:
+        runner = Runner(env, rsl_rl_config(cfg), str(run_dir), "cpu")
+        if ckpt is not None:
+            runner.load(str(ckpt))
+            runner.current_learning_iteration += 1  # model_<it>.pt holds iteration it's update
+            print(f"resumed from {ckpt} at iteration {runner.current_learning_iteration}")
+        env.step_count = runner.current_learning_iteration * cfg.train.num_steps_per_env
+        try:
+            runner.learn_with_bar(cfg.train.max_iterations)
+        except KeyboardInterrupt:
+            path = run_dir / f"model_{runner.current_learning_iteration}.pt"
+            runner.save(str(path))
+            print(f"\ninterrupted: saved {path}; rerun the same command to resume")
+            raise SystemExit(130)
+        wall = time.time() - t0
+        if cfg.train.export == "jit":
+            runner.export_policy_to_jit(str(run_dir), "policy.pt")
+        elif cfg.train.export == "onnx":
+            runner.export_policy_to_onnx(str(run_dir), "policy.onnx")
+        summary = summarize(cfg, run_dir, runner, wall)
+    finally:
+        env.close()
+    (run_dir / "summary.json").write_text(json.dumps(summary, indent=2))
+    print(f"done: {run_dir}  mean reward {summary['final_mean_reward']}")
+    return summary
+
+
+def summarize(cfg, run_dir: Path, runner, wall_s: float) -> dict:
+    import statistics
+
+    rew = list(runner.logger.rewbuffer)
+    weights = {}
+    wcsv = run_dir / "weights.csv"
+    if wcsv.exists():
+        import pandas as pd
+
+        df = pd.read_csv(wcsv)
+        if len(df):
+            tail = df.tail(max(1, len(df) // 10))
+            weights = {c: round(float(tail[c].mean()), 4) for c in df.columns if c != "env_step"}
+    return {
+        "command": f"python -m a1_softmix.train +task={cfg.task.name} terrain={cfg.terrain.name} "
+                   f"controller={cfg.controller.name} scale={cfg.scale} seed={cfg.seed}",
+        "scale": cfg.scale,
+        "seed": cfg.seed,
+        "commit": cli.git_commit(),
+        "num_envs": cfg.env.num_envs,
+        "iterations": runner.current_learning_iteration + 1,
+        "wall_s_this_session": round(wall_s, 1),
+        "final_mean_reward": round(statistics.mean(rew), 3) if rew else None,
+        "final_mean_weights": weights,
+        "cpu_count": os.cpu_count(),
+    }
+
+
+if __name__ == "__main__":
+    cli.entry(main)()

@@ -1,0 +1,26 @@
+# a1_softmix: top-level config. The task group is chosen on the command line
+# (python -m a1_softmix.train +task=velocity terrain=uneven); everything else has a default.
+defaults:
+  - base_config
+  - terrain: flat
+  - controller: proposed
+  - env: default
+  - train: ppo
+  - eval: default
+  - scale: paper
+  - _self_
+
+seed: 1
+resume: false
+checkpoint: null
+ablation: none
+
+hydra:
+  run:
+    # Runs are named by their config, so a finished run is found again and resumed.
+    dir: runs/${scale}/${run_name}/seed${seed}
+  sweep:
+    dir: runs/${scale}
+    subdir: ${run_name}/seed${seed}
+  job:
+    chdir: false

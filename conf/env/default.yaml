@@ -1,0 +1,14 @@
+# @package env
+num_envs: 256
+num_workers: 2        # one per core; 0 steps the robots in the main process
+worker_timeout_s: 120.0
+sim:
+  dt: 0.005           # physics step [s]
+  decimation: 4       # policy step 0.02 s; the torque is recomputed every physics step
+  spacing: 1.5        # spawn grid [m]
+  robots_per_world: 64
+  solver_iterations: 20
+reset_noise:
+  joint_pos: 0.05
+  yaw: 0.2
+  height: 0.02

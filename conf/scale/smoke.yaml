@@ -1,0 +1,11 @@
+# @package _global_
+# A tiny run of the same pipeline (about a minute on 2 cores).
+scale: smoke
+env:
+  num_envs: 16
+train:
+  max_iterations: 4
+  num_steps_per_env: 16
+  save_interval: 2
+eval:
+  num_envs: 8

@@ -1,0 +1,36 @@
+# @package train
+# rsl-rl 5.5.1 OnPolicyRunner / PPO. Actor and critic: MLP [256, 128, 64], ELU (paper).
+max_iterations: 2000
+num_steps_per_env: 24
+save_interval: 50
+torch_threads: 2
+weights_every_steps: 100
+export: jit
+algorithm:
+  class_name: PPO
+  num_learning_epochs: 5
+  num_mini_batches: 4
+  clip_param: 0.2
+  gamma: 0.99
+  lam: 0.95
+  value_loss_coef: 1.0
+  entropy_coef: 0.01
+  learning_rate: 0.001
+  max_grad_norm: 1.0
+  use_clipped_value_loss: true
+  schedule: adaptive
+  desired_kl: 0.01
+actor:
+  class_name: MLPModel
+  hidden_dims: [256, 128, 64]
+  activation: elu
+  obs_normalization: true
+  distribution_cfg:
+    class_name: GaussianDistribution
+    init_std: 1.0
+    std_type: scalar
+critic:
+  class_name: MLPModel
+  hidden_dims: [256, 128, 64]
+  activation: elu
+  obs_normalization: true
