@@ -18,7 +18,7 @@ class SimConfig:
     dt: float = 0.005  # physics step [s]
     decimation: int = 4  # physics steps per policy step (policy dt 0.02 s)
     spacing: float = 1.5  # distance between spawn points [m]
-    robots_per_world: int = 64  # larger worlds slow PyBullet down (FACTS: 256 -> 4.6k/s)
+    robots_per_world: int = 16  # larger worlds slow PyBullet down (measured: 64 -> 0.8x)
     # 20 instead of PyBullet's 50: 1.1x faster on flat, 1.4x on uneven ground (measured with
     # 32 robots), and a standing robot stays stable.
     solver_iterations: int = 20

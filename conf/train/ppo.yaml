@@ -27,7 +27,7 @@ actor:
   obs_normalization: true
   distribution_cfg:
     class_name: GaussianDistribution
-    init_std: 1.0
+    init_std: 0.5   # actions span whole joint/torque ranges (no 0.25 action scale): start calmer
     std_type: scalar
 critic:
   class_name: MLPModel

@@ -68,7 +68,7 @@ class MPCController(Controller):
         inertia: list | None = None  # (3, 3) [kg m²]; None: URDF composite, standing pose
         weights: list = field(
             # roll, pitch, yaw, x, y, z, ωx, ωy, ωz, vx, vy, vz
-            default_factory=lambda: [20.0, 20.0, 5.0, 0.5, 0.5, 50.0, 0.5, 0.5, 1.0, 4.0, 4.0, 1.0]
+            default_factory=lambda: [20.0, 20.0, 5.0, 0.5, 0.5, 50.0, 0.5, 0.5, 1.0, 10.0, 10.0, 1.0]
         )
         force_weight: float = 1e-5  # [1/N²]
         friction: float = 0.6  # friction pyramid μ (the ground has 10; stay safe)
@@ -87,8 +87,8 @@ class MPCController(Controller):
         # Swing legs
         swing_height: float = 0.08  # apex clearance [m]
         raibert_gain: float = 0.1  # foothold velocity feedback [s]
-        swing_kp: list = field(default_factory=lambda: [100.0, 100.0, 100.0])  # [N·m/rad]
-        swing_kd: list = field(default_factory=lambda: [2.0, 2.0, 2.0])  # [N·m·s/rad]
+        swing_kp: list = field(default_factory=lambda: [60.0, 60.0, 60.0])  # [N·m/rad]
+        swing_kd: list = field(default_factory=lambda: [0.8, 0.8, 0.6])  # [N·m·s/rad]
 
     def __init__(self, num_envs: int, params: "MPCController.Params | dict | None", dt: float):
         if params is None:
@@ -278,11 +278,10 @@ class MPCController(Controller):
         vel = dpos / p.swing_time  # world [m/s]
         origin = kin["origin"]
         target_hip = np.einsum("nji,nlj->nli", R, pos - origin[:, None]) - robot.HIP_OFFSETS
-        # Toe velocity relative to the trunk, trunk axes.
-        body_vel = state.base_lin_vel[:, None] + np.cross(
-            state.base_ang_vel[:, None], pos - state.base_pos[:, None]
-        )
-        vel_trunk = np.einsum("nji,nlj->nli", R, vel - body_vel)
+        # Toe velocity relative to the translating trunk, trunk axes. The body's angular
+        # velocity is left out on purpose: feeding it back makes the heavy swing legs
+        # counter-rotate against the light trunk, which excites roll.
+        vel_trunk = np.einsum("nji,nlj->nli", R, vel - state.base_lin_vel[:, None])
         tau_swing = swing.joint_pd(state.q, state.dq, target_hip, vel_trunk, self.kp, self.kd)
         stance = np.repeat(contact, 3, axis=1)  # (n, 12)
         return np.where(stance, tau_stance, tau_swing)

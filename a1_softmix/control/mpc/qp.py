@@ -57,18 +57,20 @@ class QPConfig:
 
 def skew(v: np.ndarray) -> np.ndarray:
     """(..., 3) -> (..., 3, 3) cross-product matrices [v]× (v × w = [v]× w)."""
-    z = np.zeros_like(v[..., 0])
-    x, y, w = v[..., 0], v[..., 1], v[..., 2]
-    return np.stack(
-        [np.stack([z, -w, y], -1), np.stack([w, z, -x], -1), np.stack([-y, x, z], -1)], -2
-    )
+    S = np.zeros(v.shape + (3,))
+    S[..., 0, 1], S[..., 0, 2] = -v[..., 2], v[..., 1]
+    S[..., 1, 0], S[..., 1, 2] = v[..., 2], -v[..., 0]
+    S[..., 2, 0], S[..., 2, 1] = -v[..., 1], v[..., 0]
+    return S
 
 
 def rot_z(yaw: np.ndarray) -> np.ndarray:
     """(n,) yaw [rad] -> (n, 3, 3) rotation matrices about z."""
     c, s = np.cos(yaw), np.sin(yaw)
-    o, z = np.ones_like(yaw), np.zeros_like(yaw)
-    return np.stack([np.stack([c, -s, z], -1), np.stack([s, c, z], -1), np.stack([z, z, o], -1)], -2)
+    R = np.zeros(np.shape(yaw) + (3, 3))
+    R[..., 0, 0], R[..., 0, 1], R[..., 1, 0], R[..., 1, 1] = c, -s, s, c
+    R[..., 2, 2] = 1.0
+    return R
 
 
 def constraint_matrix(N: int, mu: float) -> sp.csc_matrix:
@@ -83,18 +85,16 @@ def constraint_bounds(contact: np.ndarray, cfg: QPConfig) -> tuple[np.ndarray, n
     """Bounds for ``constraint_matrix`` rows.
 
     Args:
-        contact: (N, 4) bool scheduled stance.
+        contact: (..., N, 4) bool scheduled stance.
     Returns:
-        l, u (N·4·5,).
+        l, u (..., N·4·5).
     """
-    c = contact.astype(np.float64).reshape(-1)  # (N·4,)
-    inf = np.full_like(c, np.inf)
-    zero = np.zeros_like(c)
-    l = np.stack([-inf, zero, -inf, zero, cfg.fz_min * c], -1).reshape(-1)
-    u = np.stack([zero, inf, zero, inf, cfg.fz_max * c], -1).reshape(-1)
-    return l, u
-
-
+    c = contact[..., None]
+    inf = np.inf
+    l = np.where(c, [-inf, 0.0, -inf, 0.0, cfg.fz_min], [-inf, 0.0, -inf, 0.0, 0.0])
+    u = np.where(c, [0.0, inf, 0.0, inf, cfg.fz_max], [0.0, inf, 0.0, inf, 0.0])
+    shape = contact.shape[:-2] + (-1,)
+    return l.reshape(shape), u.reshape(shape)
 
 
 def _pattern_b() -> np.ndarray:
@@ -162,14 +162,21 @@ class SparseMPC:
         self._c[:, 5] = -0.5 * gravity * cfg.dt**2
         self._c[:, 11] = -gravity * cfg.dt
         self._friction = constraint_matrix(N, cfg.friction).tocoo()
-        rows, cols = self._layout()
+        rows, cols, kinds = self._layout()
         # Tag every entry with its place in our value order; CSC sorting gives the map.
         tags = sp.csc_matrix(
             (np.arange(1, len(rows) + 1, dtype=np.float64), (rows, cols)),
             shape=(self.nx + self._friction.shape[0], self.nx + self.nu),
         )
         tags.sort_indices()
-        self._perm = tags.data.astype(np.int64) - 1  # CSC data[i] = values[perm[i]]
+        # Where each of our values sits in the CSC data (fixed pattern, filled per solve).
+        where = np.empty(len(rows), np.int64)
+        where[tags.data.astype(np.int64) - 1] = np.arange(len(rows))
+        self._ax_const = np.zeros(len(rows))
+        self._ax_const[where[kinds == 0]] = 1.0
+        self._ax_const[where[kinds == 3]] = self._friction.data
+        self._ax_a = where[kinds == 1]  # (N-1)·nA entries of -A_d, step-major
+        self._ax_b = where[kinds == 2]  # N·nB entries of -B_k, step-major
         Ad, Bd = dynamics_matrices(np.zeros(1), np.zeros((1, N, 4, 3)), cfg)
         A0 = sp.csc_matrix((self._ax(Ad, Bd)[0], tags.indices, tags.indptr), shape=tags.shape)
         P = sp.diags(np.concatenate([self._L, np.full(self.nu, cfg.force_weight)])).tocsc()
@@ -184,34 +191,26 @@ class SparseMPC:
             )
             self.solvers.append(s)
 
-    def _layout(self) -> tuple[np.ndarray, np.ndarray]:
-        """Row and column of every constraint-matrix entry, in ``_ax``'s value order."""
+    def _layout(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Row, column and kind (0: identity, 1: -A_d, 2: -B_k, 3: friction) of every
+        constraint-matrix entry; A_d and B_k entries step-major."""
         N, nx = self.cfg.horizon, self.nx
-        rows, cols = [], []
-        for k in range(N):  # step k: x_{k+1} (cols 12k..), x_k (12(k-1)..), u_k
-            r0 = k * NX
-            rows.append(r0 + np.arange(NX))
-            cols.append(k * NX + np.arange(NX))
-            if k > 0:
-                rows.append(r0 + _PA[:, 0])
-                cols.append((k - 1) * NX + _PA[:, 1])
-            rows.append(r0 + _PB[:, 0])
-            cols.append(nx + k * NU + _PB[:, 1])
-        rows.append(nx + self._friction.row)
-        cols.append(nx + self._friction.col)
-        return np.concatenate(rows), np.concatenate(cols)
+        k = np.arange(N)
+        eye = np.arange(NX)
+        rows = [(k[:, None] * NX + eye).ravel(), (k[1:, None] * NX + _PA[:, 0]).ravel(),
+                (k[:, None] * NX + _PB[:, 0]).ravel(), nx + self._friction.row]
+        cols = [(k[:, None] * NX + eye).ravel(), ((k[1:, None] - 1) * NX + _PA[:, 1]).ravel(),
+                (nx + k[:, None] * NU + _PB[:, 1]).ravel(), nx + self._friction.col]
+        kinds = np.concatenate([np.full(len(r), i) for i, r in enumerate(rows)])
+        return np.concatenate(rows), np.concatenate(cols), kinds
 
     def _ax(self, Ad: np.ndarray, Bd: np.ndarray) -> np.ndarray:
         """(n, nnz) constraint-matrix data in CSC order, from A_d (n, 12, 12), B_d (n, N, 12, 12)."""
-        n, N = Bd.shape[:2]
-        ones = np.ones((n, NX))
-        a = -Ad[:, _PA[:, 0], _PA[:, 1]]
-        b = -Bd[:, :, _PB[:, 0], _PB[:, 1]]
-        parts = [ones, b[:, 0]]
-        for k in range(1, N):
-            parts += [ones, a, b[:, k]]
-        parts.append(np.broadcast_to(self._friction.data, (n, self._friction.nnz)))
-        return np.concatenate(parts, axis=1)[:, self._perm]
+        n = Bd.shape[0]
+        data = np.repeat(self._ax_const[None], n, axis=0)
+        data[:, self._ax_a] = np.tile(-Ad[:, _PA[:, 0], _PA[:, 1]], self.cfg.horizon - 1)
+        data[:, self._ax_b] = -Bd[:, :, _PB[:, 0], _PB[:, 1]].reshape(n, -1)
+        return data
 
     def _bounds(
         self, x0: np.ndarray, Ad: np.ndarray, contact: np.ndarray
@@ -226,9 +225,7 @@ class SparseMPC:
         b[:, 0] += np.einsum("nij,nj->ni", Ad, x0)
         b = b.reshape(n, -1)
         contact = np.broadcast_to(contact, (n,) + np.shape(contact)[-2:])
-        lu = [constraint_bounds(c, self.cfg) for c in contact]
-        lf = np.stack([x[0] for x in lu])
-        uf = np.stack([x[1] for x in lu])
+        lf, uf = constraint_bounds(contact, self.cfg)
         return np.concatenate([b, lf], 1), np.concatenate([b, uf], 1)
 
     def build(
