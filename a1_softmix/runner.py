@@ -8,11 +8,18 @@ import csv
 import io
 import re
 import statistics
+import sys
 from pathlib import Path
 
 from rsl_rl.runners import OnPolicyRunner
 from rsl_rl.utils.logger import Logger
 from tqdm import tqdm
+
+
+def progress_bar(**kwargs) -> tqdm:
+    """A tqdm bar; redrawn at most every 30 s when stderr is a log file, not a terminal."""
+    tty = sys.stderr.isatty()
+    return tqdm(dynamic_ncols=True, mininterval=0.5 if tty else 30.0, **kwargs)
 
 
 class _ProgressLogger(Logger):
@@ -40,7 +47,7 @@ class Runner(OnPolicyRunner):
     def learn_with_bar(self, total_iterations: int) -> None:
         """Train until ``total_iterations`` iterations are done, from wherever we are."""
         start = self.current_learning_iteration
-        with tqdm(total=total_iterations, initial=start, desc="train", unit="it", dynamic_ncols=True) as bar:
+        with progress_bar(total=total_iterations, initial=start, desc="train", unit="it") as bar:
             self.logger.bar = bar
             self.learn(total_iterations - start)
             self.logger.bar = None

@@ -124,22 +124,24 @@ class RobotPool:
                 self.close()
                 raise WorkerError(f"pool: workers {sorted(pending)} gave no reply to '{what}' in {self.timeout_s:.0f} s")
             for i, c in list(pending.items()):
+                proc = self._procs[i]
                 if c in ready or c.poll():
                     try:
                         status, info = c.recv()
                     except (EOFError, OSError):
                         status, info = "died", None
-                    if status != "ok":
-                        code = self._procs[i].exitcode
-                        self.close()
-                        detail = info.strip().splitlines()[-1] if info else f"exit code {code}"
-                        raise WorkerError(f"pool: worker {i} failed during '{what}': {detail}")
-                    del pending[i]
-                elif self._procs[i].sentinel in ready:
-                    code = self._procs[i].exitcode
+                    if status == "ok":
+                        del pending[i]
+                        continue
+                    proc.join(timeout=1)
+                    detail = info.strip().splitlines()[-1] if info else f"exit code {proc.exitcode}"
                     self.close()
-                    raise WorkerError(f"pool: worker {i} (pid {self._procs[i].pid}) died during '{what}' "
-                                      f"with exit code {code}")
+                    raise WorkerError(f"pool: worker {i} (pid {proc.pid}) failed during '{what}': {detail}")
+                if proc.sentinel in ready:
+                    proc.join(timeout=1)
+                    code = proc.exitcode
+                    self.close()
+                    raise WorkerError(f"pool: worker {i} (pid {proc.pid}) died during '{what}' with exit code {code}")
 
     def _broadcast(self, cmd: str) -> None:
         if self._batch is not None:

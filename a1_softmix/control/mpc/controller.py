@@ -77,6 +77,9 @@ class MPCController(Controller):
         eps_abs: float = 1e-3
         eps_rel: float = 1e-3
         max_iter: int = 200
+        osqp_rho: float = 0.1  # initial ADMM step
+        osqp_scaling: int = 0  # Ruiz passes (0: the QP is pre-scaled)
+        osqp_check_termination: int = 5  # convergence check interval [iterations]
         # Body
         body_height: float = 0.26  # trunk COM above the ground [m]
         # Gait (trot)
@@ -106,7 +109,8 @@ class MPCController(Controller):
             horizon=p.horizon, dt=p.mpc_dt, mass=self.mass, inertia=inertia.reshape(3, 3),
             weights=np.asarray(p.weights, dtype=np.float64), force_weight=p.force_weight,
             friction=p.friction, fz_min=p.fz_min, fz_max=p.fz_max,
-            eps_abs=p.eps_abs, eps_rel=p.eps_rel, max_iter=p.max_iter,
+            eps_abs=p.eps_abs, eps_rel=p.eps_rel, max_iter=p.max_iter, rho=p.osqp_rho,
+            scaling=p.osqp_scaling, check_termination=p.osqp_check_termination,
         )
         self.qp = SparseMPC(num_envs, self.qp_config, robot.GRAVITY)
         self.gait = TrotGait(num_envs, p.swing_time, p.stance_max, p.stance_min, p.stance_slope)

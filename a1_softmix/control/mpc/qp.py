@@ -21,12 +21,15 @@ Sparse form over N steps, z = (x_1..x_N, u_0..u_{N-1}) (N·24 values):
 The constraint matrix keeps one sparsity pattern; each solve writes only its data
 (A_d, B_k) and the vectors q, l, u. The sparse form was measured 2.3× faster than the
 condensed one (dense 120×120 P) because OSQP refactorises the KKT matrix whenever
-the matrices change, and the sparse KKT factorises far more cheaply.
+the matrices change, and the sparse KKT factorises far more cheaply. Forces are solved
+in units of mg/4 and the dynamics rows are scaled, so OSQP's own (per-update) Ruiz
+equilibration can be switched off.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 import osqp
@@ -34,7 +37,6 @@ import scipy.sparse as sp
 
 NX = 12  # state size
 NU = 12  # 4 feet × 3 force components
-_ROWS_PER_FOOT = 5
 
 
 @dataclass(frozen=True)
@@ -53,6 +55,10 @@ class QPConfig:
     eps_abs: float = 1e-3
     eps_rel: float = 1e-3
     max_iter: int = 200
+    scaling: int = 0  # OSQP Ruiz passes; redone at every matrix update, and the force
+    # unit (below) already balances the problem, so none by default
+    check_termination: int = 5  # OSQP checks convergence every this many iterations
+    rho: float = 0.1  # OSQP initial ADMM step
 
 
 def skew(v: np.ndarray) -> np.ndarray:
@@ -81,18 +87,21 @@ def constraint_matrix(N: int, mu: float) -> sp.csc_matrix:
     return sp.csc_matrix(sp.block_diag([foot] * (4 * N)))
 
 
-def constraint_bounds(contact: np.ndarray, cfg: QPConfig) -> tuple[np.ndarray, np.ndarray]:
+def constraint_bounds(
+    contact: np.ndarray, cfg: QPConfig, unit: float = 1.0
+) -> tuple[np.ndarray, np.ndarray]:
     """Bounds for ``constraint_matrix`` rows.
 
     Args:
         contact: (..., N, 4) bool scheduled stance.
+        unit: force unit of the QP variables [N].
     Returns:
         l, u (..., N·4·5).
     """
     c = contact[..., None]
     inf = np.inf
-    l = np.where(c, [-inf, 0.0, -inf, 0.0, cfg.fz_min], [-inf, 0.0, -inf, 0.0, 0.0])
-    u = np.where(c, [0.0, inf, 0.0, inf, cfg.fz_max], [0.0, inf, 0.0, inf, 0.0])
+    l = np.where(c, [-inf, 0.0, -inf, 0.0, cfg.fz_min / unit], [-inf, 0.0, -inf, 0.0, 0.0])
+    u = np.where(c, [0.0, inf, 0.0, inf, cfg.fz_max / unit], [0.0, inf, 0.0, inf, 0.0])
     shape = contact.shape[:-2] + (-1,)
     return l.reshape(shape), u.reshape(shape)
 
@@ -131,18 +140,32 @@ def dynamics_matrices(
     n, N = r.shape[:2]
     dt, m = cfg.dt, cfg.mass
     Rz = rot_z(yaw)  # (n, 3, 3)
-    I_w_inv = Rz @ np.linalg.inv(cfg.inertia) @ np.swapaxes(Rz, -1, -2)
+    I_w_inv = Rz @ _inverse(cfg.inertia) @ np.swapaxes(Rz, -1, -2)
     # dω/dt per unit force: I_w⁻¹ [r_i]×, feet side by side -> (n, N, 3, 12).
     Bw = np.einsum("nab,nkfbc->nkafc", I_w_inv, skew(r)).reshape(n, N, 3, NU)
-    Bd = np.zeros((n, N, NX, NU))
+    Bd = np.empty((n, N, NX, NU))
     Bd[:, :, 0:3] = np.einsum("nba,nkbc->nkac", Rz, Bw) * (dt * dt / 2)
-    Bd[:, :, 3:6] = np.tile(np.eye(3), 4) * (dt * dt / (2 * m))
+    Bd[:, :, 3:6] = _FEET_SUM * (dt * dt / (2 * m))
     Bd[:, :, 6:9] = Bw * dt
-    Bd[:, :, 9:12] = np.tile(np.eye(3), 4) * (dt / m)
-    Ad = np.tile(np.eye(NX), (n, 1, 1))
+    Bd[:, :, 9:12] = _FEET_SUM * (dt / m)
+    Ad = np.broadcast_to(_EYE_X, (n, NX, NX)).copy()
     Ad[:, 0:3, 6:9] = np.swapaxes(Rz, -1, -2) * dt
     Ad[:, 3:6, 9:12] = np.eye(3) * dt
     return Ad, Bd
+
+
+_FEET_SUM = np.tile(np.eye(3), 4)  # (3, 12): sums the four feet's forces
+_EYE_X = np.eye(NX)
+
+
+@lru_cache(maxsize=8)
+def _inverse_cached(inertia: tuple) -> np.ndarray:
+    return np.linalg.inv(np.array(inertia))
+
+
+def _inverse(inertia: np.ndarray) -> np.ndarray:
+    """Inverse inertia, computed once per distinct matrix."""
+    return _inverse_cached(tuple(map(tuple, np.asarray(inertia))))
 
 
 class SparseMPC:
@@ -157,6 +180,13 @@ class SparseMPC:
         N = cfg.horizon
         self.nx, self.nu = N * NX, N * NU
         self._L = np.tile(cfg.weights, N)  # (N·12,)
+        # Forces in units of a quarter of the weight: states and inputs then have
+        # similar magnitudes, and OSQP converges in fewer iterations.
+        self.unit = cfg.mass * gravity / 4
+        # Dynamics rows scaled by 0.1/dt (4 at 25 ms): measured as the balance between
+        # force accuracy at OSQP's tolerance (mg within 0.1% from a cold start, 2.5%
+        # unscaled) and iterations (25; 35 at 1/dt).
+        self.row_scale = 0.1 / cfg.dt
         # Gravity's share of each step's equality bound.
         self._c = np.zeros((N, NX))
         self._c[:, 5] = -0.5 * gravity * cfg.dt**2
@@ -173,13 +203,15 @@ class SparseMPC:
         where = np.empty(len(rows), np.int64)
         where[tags.data.astype(np.int64) - 1] = np.arange(len(rows))
         self._ax_const = np.zeros(len(rows))
-        self._ax_const[where[kinds == 0]] = 1.0
+        self._ax_const[where[kinds == 0]] = self.row_scale
         self._ax_const[where[kinds == 3]] = self._friction.data
         self._ax_a = where[kinds == 1]  # (N-1)·nA entries of -A_d, step-major
         self._ax_b = where[kinds == 2]  # N·nB entries of -B_k, step-major
         Ad, Bd = dynamics_matrices(np.zeros(1), np.zeros((1, N, 4, 3)), cfg)
         A0 = sp.csc_matrix((self._ax(Ad, Bd)[0], tags.indices, tags.indptr), shape=tags.shape)
-        P = sp.diags(np.concatenate([self._L, np.full(self.nu, cfg.force_weight)])).tocsc()
+        P = sp.diags(
+            np.concatenate([self._L, np.full(self.nu, cfg.force_weight * self.unit**2)])
+        ).tocsc()
         l0, u0 = self._bounds(np.zeros((1, NX)), Ad, np.ones((N, 4), bool))
         self.solvers = []
         for _ in range(n):
@@ -187,7 +219,8 @@ class SparseMPC:
             s.setup(
                 P, np.zeros(self.nx + self.nu), A0, l0[0], u0[0],
                 eps_abs=cfg.eps_abs, eps_rel=cfg.eps_rel, max_iter=cfg.max_iter,
-                warm_starting=True, polishing=False, verbose=False, check_termination=10,
+                warm_starting=True, polishing=False, verbose=False,
+                check_termination=cfg.check_termination, scaling=cfg.scaling, rho=cfg.rho,
             )
             self.solvers.append(s)
 
@@ -208,8 +241,9 @@ class SparseMPC:
         """(n, nnz) constraint-matrix data in CSC order, from A_d (n, 12, 12), B_d (n, N, 12, 12)."""
         n = Bd.shape[0]
         data = np.repeat(self._ax_const[None], n, axis=0)
-        data[:, self._ax_a] = np.tile(-Ad[:, _PA[:, 0], _PA[:, 1]], self.cfg.horizon - 1)
-        data[:, self._ax_b] = -Bd[:, :, _PB[:, 0], _PB[:, 1]].reshape(n, -1)
+        k = self.row_scale
+        data[:, self._ax_a] = np.tile(-k * Ad[:, _PA[:, 0], _PA[:, 1]], self.cfg.horizon - 1)
+        data[:, self._ax_b] = -k * self.unit * Bd[:, :, _PB[:, 0], _PB[:, 1]].reshape(n, -1)
         return data
 
     def _bounds(
@@ -223,9 +257,9 @@ class SparseMPC:
         n = x0.shape[0]
         b = np.broadcast_to(self._c, (n,) + self._c.shape).copy()
         b[:, 0] += np.einsum("nij,nj->ni", Ad, x0)
-        b = b.reshape(n, -1)
+        b = b.reshape(n, -1) * self.row_scale
         contact = np.broadcast_to(contact, (n,) + np.shape(contact)[-2:])
-        lf, uf = constraint_bounds(contact, self.cfg)
+        lf, uf = constraint_bounds(contact, self.cfg, self.unit)
         return np.concatenate([b, lf], 1), np.concatenate([b, uf], 1)
 
     def build(
@@ -261,4 +295,4 @@ class SparseMPC:
         ok = res.info.status_val in (1, 2)  # solved, solved inaccurate
         if not ok or not np.all(np.isfinite(res.x)):
             return None, res.info.status
-        return res.x[self.nx:].reshape(self.cfg.horizon, 4, 3).copy(), res.info.status
+        return res.x[self.nx:].reshape(self.cfg.horizon, 4, 3) * self.unit, res.info.status

@@ -1,0 +1,42 @@
+"""Evaluation metrics: pure functions of per-step traces (numpy)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+def first_episode_mask(done: np.ndarray) -> np.ndarray:
+    """(T, n) done flags -> (T, n) bool, True up to and including each robot's first done."""
+    after = np.cumsum(done, axis=0) - done  # dones strictly before step t
+    return after == 0
+
+
+def air_times(contact: np.ndarray, dt: float, valid: np.ndarray | None = None) -> list[float]:
+    """Durations [s] of each foot's flight phases that end in a touchdown.
+
+    Args:
+        contact: (T, n, 4) bool foot contact per policy step.
+        valid: (T, n) bool, steps to count (the first episode); default all.
+    """
+    T, n, feet = contact.shape
+    valid = np.ones((T, n), bool) if valid is None else valid
+    out = []
+    for r in range(n):
+        for f in range(feet):
+            c = contact[valid[:, r], r, f]
+            run = 0
+            seen_contact = False
+            for x in c:
+                if x:
+                    if run and seen_contact:
+                        out.append(run * dt)
+                    run, seen_contact = 0, True
+                else:
+                    run += 1
+    return out
+
+
+def rmse(err: np.ndarray, mask: np.ndarray) -> float:
+    """Root mean square of err over the True entries of mask."""
+    e = err[mask]
+    return float(np.sqrt(np.mean(e**2))) if e.size else float("nan")

@@ -1,0 +1,58 @@
+"""Load a trained policy for deterministic evaluation: an exported TorchScript file
+(policy.pt) or an rsl-rl checkpoint (model_<it>.pt)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Callable
+
+import numpy as np
+import torch
+from rsl_rl.models import MLPModel
+from tensordict import TensorDict
+
+from a1_softmix.control.stack import ConfigError
+
+Policy = Callable[[np.ndarray], np.ndarray]  # (n, obs_dim) float32 -> (n, num_actions)
+
+
+def load_policy(path: str | Path, obs_dim: int, num_actions: int, actor_cfg: dict) -> Policy:
+    """Raises ConfigError naming ``checkpoint`` when the file is missing, unreadable or
+    its action size does not match the controller's."""
+    path = Path(path)
+    if not path.is_file():
+        raise ConfigError(f"checkpoint={path}: no such file (give a model_<it>.pt or an exported policy.pt)")
+    try:
+        module = torch.jit.load(str(path), map_location="cpu")
+        module.eval()
+        forward = module
+    except Exception:  # noqa: BLE001 - not TorchScript: try a training checkpoint
+        try:
+            saved = torch.load(path, weights_only=False, map_location="cpu")
+            state = saved["actor_state_dict"]
+        except Exception as e:  # noqa: BLE001
+            raise ConfigError(f"checkpoint={path}: not a TorchScript policy or rsl-rl checkpoint "
+                              f"({type(e).__name__})") from None
+        cfg = {k: v for k, v in actor_cfg.items() if k != "class_name"}
+        probe = TensorDict({"policy": torch.zeros(1, obs_dim)}, batch_size=[1])
+        actor = MLPModel(probe, {"actor": ["policy"]}, "actor", num_actions, **cfg)
+        try:
+            actor.load_state_dict(state)
+        except RuntimeError:
+            raise ConfigError(f"checkpoint={path}: its network does not fit this controller "
+                              f"({num_actions} actions)") from None
+        actor.eval()
+
+        def forward(x):
+            return actor(TensorDict({"policy": x}, batch_size=[x.shape[0]]))
+
+    with torch.inference_mode():
+        out = forward(torch.zeros(1, obs_dim))
+    if out.shape[-1] != num_actions:
+        raise ConfigError(f"checkpoint={path}: outputs {out.shape[-1]} actions, controller needs {num_actions}")
+
+    def policy(obs: np.ndarray) -> np.ndarray:
+        with torch.inference_mode():
+            return forward(torch.from_numpy(np.ascontiguousarray(obs))).numpy()
+
+    return policy

@@ -1,0 +1,184 @@
+"""Convex-MPC baseline: QP constraints, statics, swing curve, torque map, fallback."""
+
+from __future__ import annotations
+
+import dataclasses
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+from a1_softmix import kinematics, robot
+from a1_softmix.control import base
+from a1_softmix.control.mpc import swing
+from a1_softmix.control.mpc.controller import MPCController
+from a1_softmix.control.mpc.gait import TrotGait
+from a1_softmix.control.mpc.model import body_model
+from a1_softmix.control.mpc.qp import QPConfig, SparseMPC
+from a1_softmix.sim.state import RobotState
+
+N = 10
+FEET = np.array(  # toes relative to the COM, standing [m]
+    [[0.18, -0.13, -0.25], [0.18, 0.13, -0.25], [-0.19, -0.13, -0.25], [-0.19, 0.13, -0.25]]
+)
+
+
+def _config(**kw) -> QPConfig:
+    model = body_model()
+    p = MPCController.Params()
+    args = dict(
+        horizon=N, dt=p.mpc_dt, mass=model.mass, inertia=model.inertia,
+        weights=np.array(p.weights), force_weight=p.force_weight, friction=p.friction,
+        fz_min=p.fz_min, fz_max=p.fz_max, eps_abs=p.eps_abs, eps_rel=p.eps_rel,
+        max_iter=p.max_iter, rho=p.osqp_rho, scaling=p.osqp_scaling,
+        check_termination=p.osqp_check_termination,
+    )
+    args.update(kw)
+    return QPConfig(**args)
+
+
+def _solve(cfg: QPConfig, x0: np.ndarray, x_ref: np.ndarray, contact: np.ndarray):
+    mpc = SparseMPC(1, cfg)
+    r = np.broadcast_to(FEET, (1, N, 4, 3)).copy()
+    data = mpc.build(x0[None], x_ref[None], r, contact[None])
+    return mpc.solve_one(0, data)
+
+
+def _standing_state(z: float = 0.24) -> np.ndarray:
+    x0 = np.zeros(12)
+    x0[5] = z
+    return x0
+
+
+def test_qp_solution_satisfies_friction_pyramid_and_force_bounds():
+    cfg = _config()
+    x0 = _standing_state()
+    x0[9:12] = [0.8, -0.4, 0.3]  # far from the reference: forces work hard
+    x0[0:2] = [0.1, -0.1]
+    x_ref = np.repeat(_standing_state()[None], N, 0)
+    x_ref[:, 9] = 1.5
+    contact = np.tile([True, False, False, True], (N, 1))
+    contact[5:] = ~contact[5:]
+    plan, status = _solve(cfg, x0, x_ref, contact)
+    assert plan is not None, status
+    fx, fy, fz = plan[..., 0], plan[..., 1], plan[..., 2]
+    tol = 1e-2 * cfg.mass * robot.GRAVITY  # OSQP's tolerance, in newtons
+    assert np.all(np.abs(fx) <= cfg.friction * fz + tol)
+    assert np.all(np.abs(fy) <= cfg.friction * fz + tol)
+    assert np.all(fz[contact] >= cfg.fz_min - tol) and np.all(fz[contact] <= cfg.fz_max + tol)
+    assert np.all(np.abs(plan[~contact]) <= tol)
+    assert np.abs(fx[contact]).max() > 1.0  # the test is not vacuous
+
+
+def test_standing_robot_forces_sum_to_weight():
+    cfg = _config()
+    x0 = _standing_state()
+    plan, status = _solve(cfg, x0, np.repeat(x0[None], N, 0), np.ones((N, 4), bool))
+    assert plan is not None, status
+    weight = cfg.mass * robot.GRAVITY
+    assert abs(plan[0, :, 2].sum() - weight) < 0.01 * weight
+    assert np.abs(plan[0, :, :2]).max() < 0.01 * weight
+
+
+def test_model_mass_is_the_urdf_total():
+    assert body_model().mass == pytest.approx(12.458, abs=1e-6)
+
+
+def test_swing_curve_meets_footholds_and_apex():
+    start = np.array([[0.1, -0.1, 0.02], [0.3, 0.2, 0.05]])
+    end = np.array([[0.3, -0.12, 0.02], [0.1, 0.1, 0.05]])
+    apex = 0.08
+    p0, v0 = swing.swing_curve(start, end, np.zeros(2), apex)
+    p1, v1 = swing.swing_curve(start, end, np.ones(2), apex)
+    pm, _ = swing.swing_curve(start, end, np.full(2, 0.5), apex)
+    np.testing.assert_allclose(p0, start, atol=1e-12)
+    np.testing.assert_allclose(p1, end, atol=1e-12)
+    np.testing.assert_allclose(v0, 0.0, atol=1e-12)
+    np.testing.assert_allclose(v1, 0.0, atol=1e-12)
+    np.testing.assert_allclose(pm[:, 2], (start[:, 2] + end[:, 2]) / 2 + apex, atol=1e-12)
+    s = np.linspace(0, 1, 201)
+    z = swing.swing_curve(start[0], end[0], s, apex)[0][:, 2]
+    assert np.argmax(z) == 100  # the apex is at mid-swing
+
+
+def test_swing_curve_derivative_matches_finite_difference():
+    start, end = np.array([0.1, -0.1, 0.02]), np.array([0.3, -0.12, 0.04])
+    s, h = np.array(0.37), 1e-6
+    _, v = swing.swing_curve(start, end, s, 0.08)
+    fd = (swing.swing_curve(start, end, s + h, 0.08)[0] - swing.swing_curve(start, end, s - h, 0.08)[0]) / (2 * h)
+    np.testing.assert_allclose(v, fd, atol=1e-6)
+
+
+def test_stance_torques_match_virtual_work():
+    rng = np.random.default_rng(0)
+    q = robot.DEFAULT_JOINT_POS + rng.uniform(-0.3, 0.3, (5, 12))
+    f = rng.normal(0, 30, (5, 4, 3))
+    tau = swing.stance_torques(q, f)
+    dq = rng.normal(0, 1e-6, (5, 12))
+    dp = kinematics.leg_fk(q + dq) - kinematics.leg_fk(q)  # (5, 4, 3)
+    # Work done by the motors equals the work the toe does against the ground force.
+    np.testing.assert_allclose((tau * dq).sum(-1), -(f * dp).sum((-1, -2)), rtol=1e-4, atol=1e-9)
+
+
+def test_trot_pairs_diagonal_legs_and_shortens_stance_with_speed():
+    gait = TrotGait(2, swing_time=0.16, stance_max=0.3, stance_min=0.16, stance_slope=0.09)
+    gait.set_speed(np.array([0.0, 1.6]))
+    assert gait.stance[1] < gait.stance[0]
+    for _ in range(200):
+        gait.advance(0.005)
+        c = gait.contact()
+        assert np.array_equal(c[:, 0], c[:, 3]) and np.array_equal(c[:, 1], c[:, 2])
+        assert np.all(c.sum(1) >= 2)
+
+
+def _standing(n: int = 1) -> RobotState:
+    state = RobotState.zeros(n)
+    state.q[:] = robot.DEFAULT_JOINT_POS
+    state.base_pos[:, 2] = robot.STANDING_HEIGHT
+    state.command[:, 0] = 0.5
+    return state
+
+
+def test_controller_contract():
+    assert base._REGISTRY["mpc"] is MPCController
+    ctrl = MPCController(2, MPCController.Params(), 0.005)
+    assert ctrl.action_dim == 0 and ctrl.kind == "torque" and ctrl.needs_base_state
+    state = _standing(2)
+    ctrl.reset(np.arange(2), state)
+    ctrl.process(np.zeros((2, 0)), state)
+    tau = ctrl.output(state)
+    assert tau.shape == (2, 12) and np.all(np.isfinite(tau))
+    assert ctrl.metrics() == {"mpc_qp_fallbacks": 0.0}
+
+
+@pytest.mark.parametrize("case", ["infeasible", "nan_state"])
+def test_failed_qp_takes_fallback_and_counts(case):
+    params = MPCController.Params(friction=-0.5 if case == "infeasible" else 0.6)
+    ctrl = MPCController(1, params, 0.005)
+    state = _standing()
+    ctrl.reset(np.array([0]), state)
+    if case == "nan_state":
+        state.base_lin_vel[0, 0] = np.nan
+    ctrl.process(np.zeros((1, 0)), state)
+    tau = ctrl.output(state)
+    assert ctrl.metrics()["mpc_qp_fallbacks"] == 1.0
+    assert np.all(np.isfinite(ctrl.forces))
+    # Safe stance: the weight shared among the stance feet, no tangential force.
+    contact = ctrl.gait.contact(0.0)[0]
+    np.testing.assert_allclose(ctrl.forces[0, :, 2].sum(), ctrl.mass * robot.GRAVITY)
+    assert np.all(ctrl.forces[0, ~contact] == 0.0)
+    assert tau.shape == (1, 12)
+
+
+def test_yaml_lists_every_param_with_its_default():
+    path = Path(__file__).resolve().parents[2] / "conf" / "controller" / "mpc.yaml"
+    cfg = yaml.safe_load(path.read_text())
+    assert cfg["name"] == "mpc" and cfg["trainable"] is False
+    members = cfg["members"]["mpc"]
+    defaults = {
+        f.name: f.default if f.default is not dataclasses.MISSING else f.default_factory()
+        for f in dataclasses.fields(MPCController.Params)
+    }
+    assert members == defaults
+    MPCController.Params(**members)

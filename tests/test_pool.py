@@ -1,0 +1,122 @@
+"""The multi-process pool: same numbers as one process, clear errors, nothing left behind."""
+
+from __future__ import annotations
+
+import os
+import signal
+import time
+
+import numpy as np
+import psutil
+import pytest
+
+from a1_softmix.envs.batch import RobotBatch, allocate
+from a1_softmix.envs.pool import RobotPool, WorkerError, split_rows
+from tests.conftest import make_spec
+
+
+def _rollout(spec, workers: int, steps: int = 15) -> dict[str, np.ndarray]:
+    pool = RobotPool(spec, workers)
+    try:
+        pool.reset()
+        rng = np.random.default_rng(7)
+        out = {"obs": [], "reward": [], "done": []}
+        for _ in range(steps):
+            pool.buffers["action"][:] = rng.uniform(-1, 1, pool.buffers["action"].shape)
+            pool.step()
+            out["obs"].append(pool.buffers["obs"].copy())
+            out["reward"].append(pool.buffers["reward"].copy())
+            out["done"].append(pool.buffers["terminated"] | pool.buffers["timed_out"])
+        return {k: np.asarray(v) for k, v in out.items()}
+    finally:
+        pool.close()
+
+
+def test_split_rows_covers_every_robot_once():
+    assert split_rows(10, 3) == [(0, 3), (3, 7), (7, 10)]
+    assert split_rows(4, 4) == [(0, 1), (1, 2), (2, 3), (3, 4)]
+
+
+def test_pool_of_two_workers_equals_single_process_for_the_same_seed():
+    spec = make_spec("controller=proposed", "env.sim.robots_per_world=2", num_envs=6, seed=3)
+    one = _rollout(spec, 0)
+    two = _rollout(spec, 2)
+    for k in one:
+        np.testing.assert_array_equal(one[k], two[k], err_msg=k)
+
+
+def test_robots_per_world_does_not_change_the_physics():
+    a = _rollout(make_spec("env.sim.robots_per_world=1", num_envs=4), 0, steps=10)
+    b = _rollout(make_spec("env.sim.robots_per_world=4", num_envs=4), 0, steps=10)
+    np.testing.assert_array_equal(a["obs"], b["obs"])
+
+
+def test_killed_worker_raises_a_clear_error_within_seconds():
+    pool = RobotPool(make_spec(num_envs=4), 2, timeout_s=30)
+    try:
+        pool.reset()
+        os.kill(pool.pids[1], signal.SIGKILL)
+        t0 = time.time()
+        with pytest.raises(WorkerError, match="worker 1"):
+            pool.step()
+        assert time.time() - t0 < 5
+    finally:
+        pool.close()
+
+
+def test_close_leaves_no_worker_process_behind():
+    pool = RobotPool(make_spec(num_envs=4), 2)
+    pids = pool.pids
+    pool.step()
+    pool.close()
+    time.sleep(0.2)
+    alive = [p for p in pids if psutil.pid_exists(p) and psutil.Process(p).status() != psutil.STATUS_ZOMBIE]
+    assert alive == []
+
+
+def test_worker_that_fails_to_build_reports_why(monkeypatch):
+    def broken(*args, **kwargs):
+        raise RuntimeError("cannot load the robot")
+
+    monkeypatch.setattr("a1_softmix.envs.pool.RobotBatch", broken)  # workers are forked
+    with pytest.raises(WorkerError, match="worker 0 .*cannot load the robot"):
+        RobotPool(make_spec(num_envs=2), 1)
+
+
+def test_non_finite_state_is_reset_counted_and_never_reaches_the_learner():
+    spec = make_spec(num_envs=3)
+    buf = allocate(spec)
+    batch = RobotBatch(spec, 0, 3, buf)
+    batch.reset_all()
+    world = batch.worlds[0][0]
+    real_read = world.read_base
+
+    def poisoned(state, sl):  # robot 1's base velocity comes back NaN once
+        real_read(state, sl)
+        state.base_lin_vel[1] = np.nan
+
+    world.read_base = poisoned
+    batch.step()
+    world.read_base = real_read
+    assert buf["nonfinite"].tolist() == [0, 1, 0]
+    assert buf["terminated"].tolist() == [False, True, False]
+    assert np.isfinite(buf["obs"]).all() and np.isfinite(buf["reward"]).all()
+    assert buf["ep_len"][1] == 0  # it started a new episode
+    batch.step()
+    assert buf["nonfinite"].tolist() == [0, 1, 0]
+    batch.close()
+
+
+def test_time_out_ends_episodes_at_the_configured_length():
+    spec = make_spec(num_envs=2)
+    spec.task.episode_s = 0.1  # 5 policy steps
+    buf = allocate(spec)
+    batch = RobotBatch(spec, 0, 2, buf)
+    batch.reset_all()
+    flags = []
+    for _ in range(5):
+        batch.step()
+        flags.append(bool(buf["timed_out"][0]))
+    assert flags == [False, False, False, False, True]
+    assert buf["ep_len"][0] == 0
+    batch.close()
