@@ -10,7 +10,7 @@ from pathlib import Path
 from a1_softmix.config import CONF_DIR, group_options
 from a1_softmix.control.stack import ConfigError
 
-CHECKED_GROUPS = ("task", "terrain", "controller", "scale", "env", "train", "eval")
+CHECKED_GROUPS = ("task", "terrain", "controller", "scale", "env", "train", "eval", "experiment")
 
 
 def check_group_overrides(argv: list[str]) -> None:
@@ -32,6 +32,16 @@ def check_group_overrides(argv: list[str]) -> None:
                 raise ConfigError(f"{key}={v}: unknown {key}; allowed: {', '.join(allowed)}")
 
 
+def check_task_override(argv: list[str]) -> None:
+    """The task group is not in the defaults list: require +task=... (or an experiment)."""
+    if any(a.startswith("-") and a not in ("-m", "--multirun") for a in argv):
+        return  # --help, --cfg job, ... : let Hydra answer
+    keys = {a.split("=", 1)[0].lstrip("+~") for a in argv if "=" in a}
+    if not keys & {"task", "experiment"}:
+        opts = " or ".join(f"+task={t}" for t in group_options("task"))
+        raise ConfigError(f"task: no task given; add {opts}")
+
+
 def die(msg: str, code: int = 2) -> None:
     print(f"error: {msg}", file=sys.stderr)
     sys.exit(code)
@@ -44,6 +54,7 @@ def entry(main):
     def wrapper():
         try:
             check_group_overrides(sys.argv[1:])
+            check_task_override(sys.argv[1:])
         except ConfigError as e:
             die(str(e))
         main()

@@ -64,7 +64,7 @@ class Config:
     eval: EvalConfig = field(default_factory=EvalConfig)
     scale: str = "paper"
     seed: int = 1
-    resume: Any = False  # false | true (last checkpoint of this run) | a checkpoint path
+    resume: Any = "auto"  # auto | true (must resume) | false (start over) | a checkpoint path
     checkpoint: Optional[str] = None  # evaluate: the model_<it>.pt or exported policy
     ablation: str = "none"
     run_name: str = "${task.name}_${terrain.name}_${controller.name}"

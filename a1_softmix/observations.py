@@ -88,7 +88,11 @@ def layout() -> dict[str, slice]:
 OBS_DIM = sum(s.stop - s.start for s in layout().values())
 
 
+OBS_CLIP = 100.0  # scaled entries are O(1); anything past this is a broken state
+
+
 def compute(x: ObsInputs) -> np.ndarray:
-    """(n, OBS_DIM) float32 observation, non-finite entries replaced by 0."""
+    """(n, OBS_DIM) float32 observation; NaN -> 0, everything clipped to ±OBS_CLIP."""
     obs = np.concatenate([term(x) for term in TERMS], axis=1)
-    return np.nan_to_num(obs, nan=0.0, posinf=0.0, neginf=0.0).astype(np.float32)
+    obs = np.nan_to_num(obs, nan=0.0, posinf=OBS_CLIP, neginf=-OBS_CLIP)
+    return np.clip(obs, -OBS_CLIP, OBS_CLIP).astype(np.float32)

@@ -11,7 +11,7 @@ defaults:
   - _self_
 
 seed: 1
-resume: false
+resume: auto   # auto: continue from the last checkpoint if there is one; true: must; false: start over
 checkpoint: null
 ablation: none
 

@@ -104,8 +104,8 @@ class ControllerStack:
         _check_choice("controller.mix", cfg.mix, MIXES)
         _check_choice("controller.granularity", cfg.granularity, tuple(GRANULARITY_SLOTS))
         _check_choice("ablation", ablation, tuple(ABLATIONS))
-        if cfg.pd.kp < 0 or cfg.pd.kd < 0:
-            raise ConfigError(f"controller.pd: gains must be >= 0, got kp={cfg.pd.kp}, kd={cfg.pd.kd}")
+        if not (np.isfinite(cfg.pd.kp) and np.isfinite(cfg.pd.kd) and cfg.pd.kp >= 0 and cfg.pd.kd >= 0):
+            raise ConfigError(f"controller.pd: gains must be finite and >= 0, got kp={cfg.pd.kp}, kd={cfg.pd.kd}")
         if not members:
             raise ConfigError("controller.members: list at least one controller; allowed: " + ", ".join(sorted(reg)))
         self.num_envs = num_envs

@@ -11,8 +11,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-import pybullet as pb
-import pybullet_data
+from a1_softmix.sim.bullet import pb, pybullet_data
 
 GROUND_GROUP, GROUND_MASK = 1, 2
 ROBOT_GROUP, ROBOT_MASK = 2, 1

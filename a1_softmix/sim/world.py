@@ -5,8 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-import pybullet as pb
-import pybullet_data
+from a1_softmix.sim.bullet import pb, pybullet_data
 
 from a1_softmix import robot
 from a1_softmix.sim import terrain as terrain_mod

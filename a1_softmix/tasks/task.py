@@ -42,6 +42,9 @@ class Task:
             if sorted(spec) != sorted(allowed):
                 raise ConfigError(f"task.rewards.{name}: parameters {sorted(spec)} given; needs {allowed}")
             self.terms.append((name, weight, fn, spec))
+        unknown = sorted(set(cfg.commands or {}) - set(COMMAND_KEYS))
+        if unknown:
+            raise ConfigError(f"task.commands.{unknown[0]}: unknown command; allowed: {', '.join(COMMAND_KEYS)}")
         lo, hi = [], []
         for key in COMMAND_KEYS:
             r = (cfg.commands or {}).get(key, [0.0, 0.0])
@@ -50,6 +53,9 @@ class Task:
             lo.append(r[0])
             hi.append(r[1])
         self.cmd_low, self.cmd_high = np.array(lo), np.array(hi)
+        if not self.terms:
+            raise ConfigError(f"task.rewards: list at least one term; allowed: {', '.join(TERMS)}")
+
         self.cos_tilt = np.cos(np.deg2rad(cfg.max_tilt_deg))
 
     @property

@@ -1,0 +1,120 @@
+"""Entry points end to end at smoke scale: train, resume, evaluate, and bad input."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+
+from tests.conftest import run_module
+
+SMOKE = ["scale=smoke", "env.num_workers=1", "eval.num_workers=1"]
+
+
+@pytest.fixture(scope="module")
+def trained(tmp_path_factory) -> Path:
+    """One smoke-scale training of the proposed mix, shared by the tests below."""
+    cwd = tmp_path_factory.mktemp("train")
+    r = run_module("a1_softmix.train", "+task=velocity", *SMOKE, "train.max_iterations=2", cwd=cwd)
+    assert r.returncode == 0, r.stderr[-2000:]
+    return cwd
+
+
+def _run_dir(cwd: Path, name="velocity_flat_proposed") -> Path:
+    return cwd / "runs" / "smoke" / name / "seed1"
+
+
+def test_train_writes_checkpoints_policy_weights_and_summary(trained):
+    d = _run_dir(trained)
+    assert (d / "model_0.pt").exists() and (d / "model_1.pt").exists()
+    assert (d / "policy.pt").exists()
+    assert (d / ".hydra" / "config.yaml").exists()
+    assert list(d.glob("events.out.tfevents*"))
+    header = (d / "weights.csv").read_text().splitlines()[0]
+    assert header == "env_step,joint_position,ik,torque,pd"
+    summary = json.loads((d / "summary.json").read_text())
+    assert summary["iterations"] == 2 and summary["scale"] == "smoke"
+
+
+def test_rerunning_a_finished_run_does_not_train_again(trained):
+    r = run_module("a1_softmix.train", "+task=velocity", *SMOKE, "train.max_iterations=2", cwd=trained)
+    assert r.returncode == 0
+    assert "already trained" in r.stdout
+
+
+def test_longer_run_resumes_from_the_last_checkpoint(trained):
+    r = run_module("a1_softmix.train", "+task=velocity", *SMOKE, "train.max_iterations=3", cwd=trained)
+    assert r.returncode == 0, r.stderr[-2000:]
+    assert "resumed from" in r.stdout and "model_1.pt at iteration 2" in r.stdout
+    assert (_run_dir(trained) / "model_2.pt").exists()
+
+
+def test_evaluate_writes_the_protocol_metrics(trained):
+    r = run_module("a1_softmix.evaluate", "+task=velocity", *SMOKE, "train.max_iterations=3", cwd=trained)
+    assert r.returncode == 0, r.stderr[-2000:]
+    d = _run_dir(trained) / "eval" / "none"
+    m = json.loads((d / "metrics.json").read_text())
+    for key in ("mean_return", "return_std", "fall_rate", "vx_rmse", "vy_rmse", "wz_rmse", "mean_vx",
+                "mean_air_time", "num_episodes"):
+        assert key in m
+    assert m["num_episodes"] == 8
+    assert 0.0 <= m["mean_return"] <= 60.0
+    assert len((d / "episodes.csv").read_text().splitlines()) == 9
+    assert "w_torque" in (d / "traces.csv").read_text().splitlines()[0]
+
+
+def test_evaluate_with_a_fixed_command_and_the_no_torque_ablation(trained):
+    r = run_module("a1_softmix.evaluate", "+task=velocity", *SMOKE, "ablation=no_torque",
+                   "eval.command=[1.0,0.0,0.0]", "eval.traces=false", cwd=trained)
+    assert r.returncode == 0, r.stderr[-2000:]
+    d = _run_dir(trained) / "eval" / "no_torque_cmd1_0_0"
+    m = json.loads((d / "metrics.json").read_text())
+    assert m["mean_w_torque"] == 0.0 and m["mean_w_pd"] == 1.0
+    import pandas as pd
+
+    ep = pd.read_csv(d / "episodes.csv")
+    assert (ep.cmd_vx == 1.0).all() and (ep.cmd_wz == 0.0).all()
+
+
+def test_training_the_mpc_says_it_is_evaluated_not_trained(tmp_path):
+    r = run_module("a1_softmix.train", "+task=velocity", "controller=mpc", *SMOKE, cwd=tmp_path)
+    assert r.returncode == 0
+    assert r.stdout.strip().splitlines()[-1].startswith("controller=mpc is evaluated, not trained")
+
+
+BAD = [
+    ([], "task: no task given; add +task=dash or +task=velocity"),
+    (["+task=run"], "task=run: unknown task; allowed: dash, velocity"),
+    (["+task=velocity", "terrain=hilly"], "terrain=hilly: unknown terrain; allowed: flat, uneven"),
+    (["+task=velocity", "controller=pid"], "controller=pid: unknown controller; allowed:"),
+    (["+task=velocity", "scale=huge"], "scale=huge: unknown scale; allowed: paper, smoke"),
+    (["+task=velocity", "env.num_envs=0"], "env.num_envs=0: must be >= 1"),
+    (["+task=velocity", "env.sim.dt=-0.01"], "env.sim.dt=-0.01: must be > 0"),
+    (["+task=velocity", "env.sim.decimation=0"], "env.sim.decimation=0: must be >= 1"),
+    (["+task=velocity", "controller.pd.kp=-5"], "controller.pd: gains must be >= 0"),
+    (["+task=velocity", "controller.granularity=foot"], "controller.granularity='foot' is not allowed; allowed: robot, leg, joint"),
+    (["+task=velocity", "ablation=no_ik"], "ablation='no_ik' is not allowed; allowed: none, no_torque"),
+    (["+task=velocity", "resume=true"], "resume=true: no model_<it>.pt to resume in"),
+    (["+task=velocity", "resume=/nope/model_3.pt"], "resume=/nope/model_3.pt: no such checkpoint file"),
+]
+
+
+@pytest.mark.parametrize("args,message", BAD, ids=[m.split(":")[0] for _, m in BAD])
+def test_bad_training_input_fails_in_one_line_before_any_work(tmp_path, args, message):
+    r = run_module("a1_softmix.train", *args, "scale=smoke", cwd=tmp_path, timeout=60)
+    assert r.returncode == 2
+    lines = [ln for ln in r.stderr.strip().splitlines() if ln.strip()]
+    assert len(lines) == 1 and lines[0].startswith("error: ") and message in lines[0], r.stderr
+    assert not list(tmp_path.rglob("model_*.pt")) and not (tmp_path / "results").exists()
+
+
+def test_evaluate_with_a_missing_or_broken_checkpoint_fails_in_one_line(tmp_path):
+    broken = tmp_path / "broken.pt"
+    broken.write_bytes(b"not a checkpoint")
+    for ckpt, msg in ((tmp_path / "none.pt", "no such file"), (broken, "not a TorchScript policy or rsl-rl")):
+        r = run_module("a1_softmix.evaluate", "+task=velocity", "scale=smoke", f"checkpoint={ckpt}",
+                       cwd=tmp_path, timeout=60)
+        assert r.returncode == 2
+        lines = r.stderr.strip().splitlines()
+        assert len(lines) == 1 and f"checkpoint={ckpt}" in lines[0] and msg in lines[0], r.stderr
