@@ -88,4 +88,4 @@ def git_commit() -> str:
         return "unknown"
 
 
-__all__ = ["CONF_DIR", "check_group_overrides", "die", "entry", "git_commit", "one_line_errors"]
+__all__ = ["CONF_DIR", "ConfigError", "check_group_overrides", "die", "entry", "git_commit", "one_line_errors"]

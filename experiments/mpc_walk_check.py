@@ -1,129 +1,121 @@
-"""Walk one A1 with the convex-MPC controller in a bare PyBullet world and report.
+"""Walk a few A1s with the convex-MPC controller in the project's own RobotBatch and report.
 
-A stand-in for the project's sim: flat plane (lateral friction 10), or --uneven for a
-±0.05 m heightfield on a 0.2 m grid; physics dt 0.005 s; torques clipped to 20/55/55 N·m.
+Uses the same config, terrain, reset and physics as ``a1_softmix.evaluate`` (one
+in-process batch, no pool), and prints per robot: command, mean body vx, fell (time),
+fallbacks, and for fallen robots the last moments (height above the true ground,
+roll/pitch, scheduled vs. measured foot contact). Ends with the MPC solve times.
 
-    OMP_NUM_THREADS=1 python experiments/mpc_walk_check.py --vx 1.6 --seconds 4
+    OMP_NUM_THREADS=1 python experiments/mpc_walk_check.py --terrain uneven --n 8
+    OMP_NUM_THREADS=1 python experiments/mpc_walk_check.py --command 1.6 0 0 --seconds 6
 """
 
 from __future__ import annotations
 
 import argparse
+import time
 
 import numpy as np
-import pybullet as pb
-import pybullet_data
+from hydra import compose, initialize_config_dir
+from omegaconf import OmegaConf
 
-from a1_softmix import robot
+from pathlib import Path
+
+from a1_softmix.config import batch_spec, register_configs
 from a1_softmix.control.mpc.controller import MPCController, matrix_to_rpy, quat_to_matrix
-from a1_softmix.sim.state import RobotState
+from a1_softmix.envs.batch import RobotBatch, allocate
+from a1_softmix.rotations import rotate_inverse
+from a1_softmix.sim import terrain as terrain_mod
+from a1_softmix.sim.world import spacing_extent
 
-JOINTS = [1, 3, 4, 6, 8, 9, 11, 13, 14, 16, 18, 19]
-TOES = [5, 10, 15, 20]
-DT = 0.005
-DECIMATION = 4  # substeps per policy step (0.02 s)
-
-
-def make_world(uneven: bool, seed: int) -> tuple[int, int]:
-    cid = pb.connect(pb.DIRECT)
-    pb.setAdditionalSearchPath(pybullet_data.getDataPath(), physicsClientId=cid)
-    pb.setGravity(0, 0, -robot.GRAVITY, physicsClientId=cid)
-    pb.setTimeStep(DT, physicsClientId=cid)
-    if uneven:
-        rng = np.random.default_rng(seed)
-        rows = 100  # 20 m × 20 m at 0.2 m
-        h = rng.uniform(-0.05, 0.05, rows * rows)
-        shape = pb.createCollisionShape(
-            pb.GEOM_HEIGHTFIELD, meshScale=[0.2, 0.2, 1.0], heightfieldData=h.tolist(),
-            numHeightfieldRows=rows, numHeightfieldColumns=rows, physicsClientId=cid,
-        )
-        ground = pb.createMultiBody(0, shape, physicsClientId=cid)
-        pb.resetBasePositionAndOrientation(ground, [0, 0, 0], [0, 0, 0, 1], physicsClientId=cid)
-    else:
-        ground = pb.loadURDF("plane.urdf", physicsClientId=cid)
-    pb.changeDynamics(ground, -1, lateralFriction=10.0, restitution=0.0, physicsClientId=cid)
-    start_z = robot.STANDING_HEIGHT + (0.06 if uneven else 0.0)
-    body = pb.loadURDF(robot.URDF, [0, 0, start_z], physicsClientId=cid)
-    for j, a in zip(JOINTS, robot.DEFAULT_JOINT_POS):
-        pb.resetJointState(body, j, a, physicsClientId=cid)
-    pb.setJointMotorControlArray(
-        body, JOINTS, pb.VELOCITY_CONTROL, forces=[0.0] * 12, physicsClientId=cid
-    )
-    return cid, body
+CONF = Path(__file__).resolve().parents[1] / "conf"
 
 
-def read_state(cid: int, body: int, state: RobotState) -> None:
-    """Fill ``state`` (n = 1) from the simulator, in place."""
-    pos, quat = pb.getBasePositionAndOrientation(body, physicsClientId=cid)
-    lin, ang = pb.getBaseVelocity(body, physicsClientId=cid)
-    js = pb.getJointStates(body, JOINTS, physicsClientId=cid)
-    state.base_pos[0], state.base_quat[0] = pos, quat
-    state.base_lin_vel[0], state.base_ang_vel[0] = lin, ang
-    state.q[0] = [s[0] for s in js]
-    state.dq[0] = [s[1] for s in js]
-    state.foot_force[0] = 0.0
-    for c in pb.getContactPoints(bodyA=body, physicsClientId=cid):
-        if c[3] in TOES:  # normal on B (the ground) points towards A (the robot)
-            n, fn = np.array(c[7]), c[9]
-            f = fn * n + c[10] * np.array(c[11]) + c[12] * np.array(c[13])
-            state.foot_force[0, TOES.index(c[3])] += f
+def ground_height(cfg, spec, xy: np.ndarray) -> np.ndarray:
+    """(k,) true surface height max(h, 0) at xy (k, 2) [m] (nearest grid point: a
+    diagnostic, not the exact triangulated surface)."""
+    if not spec.terrain.uneven:
+        return np.zeros(len(xy))
+    half = 0.5 * spacing_extent(spec.num_total, spec.sim.spacing) + spec.terrain.margin
+    h = terrain_mod.heightfield_heights(spec.terrain, half)
+    n = h.shape[0]
+    # Bullet puts heightfield row r at y and column c at x, centred on the origin.
+    ij = np.clip(np.round(xy / spec.terrain.grid + (n - 1) / 2).astype(int), 0, n - 1)
+    return np.maximum(h[ij[:, 1], ij[:, 0]], 0.0)
 
 
-def run(args) -> dict[str, float]:
-    cid, body = make_world(args.uneven, args.seed)
-    ctrl = MPCController(1, MPCController.Params(solve_every=args.solve_every), DT)
-    state = RobotState.zeros(1)
-    state.command[0] = (args.vx, args.vy, args.wz)
-    read_state(cid, body, state)
-    ctrl.reset(np.array([0]), state)
-    steps = int(args.seconds / DT)
-    vel, fell = [], False
-    for k in range(steps):
-        if k % DECIMATION == 0:
-            ctrl.process(np.zeros((1, 0)), state)
-        tau = np.clip(ctrl.output(state)[0], -robot.TORQUE_LIMITS, robot.TORQUE_LIMITS)
-        pb.setJointMotorControlArray(
-            body, JOINTS, pb.TORQUE_CONTROL, forces=tau.tolist(), physicsClientId=cid
-        )
-        pb.stepSimulation(physicsClientId=cid)
-        state.time[0] += DT
-        read_state(cid, body, state)
-        R = quat_to_matrix(state.base_quat)
-        rpy = matrix_to_rpy(R)[0]
-        if state.base_pos[0, 2] < 0.12 or abs(rpy[0]) > 1 or abs(rpy[1]) > 1:
-            fell = True
+def run(args) -> None:
+    register_configs()
+    overrides = ["+task=velocity", "controller=mpc", f"terrain={args.terrain}"]
+    overrides += [f"controller.members.mpc.{kv}" for kv in args.set]
+    with initialize_config_dir(str(CONF), version_base="1.3"):
+        cfg = compose("evaluate", overrides=overrides)
+    spec = batch_spec(cfg, args.n, args.seed)
+    task = OmegaConf.to_object(cfg.task)
+    task.episode_s = args.seconds
+    if args.command:
+        task.commands = {k: [v, v] for k, v in zip(("vx", "vy", "wz"), args.command)}
+    spec.task = task
+    buf = allocate(spec)
+    batch = RobotBatch(spec, 0, args.n, buf)
+    ctrl: MPCController = batch.stack.members["mpc"]
+    batch.reset_all()
+    cmd = buf["command"].copy()
+    n, T = args.n, int(round(args.seconds / batch.policy_dt))
+    alive = np.ones(n, bool)
+    t_fell = np.full(n, np.nan)
+    vx, hist = [], []
+    t0 = time.time()
+    for k in range(T):
+        batch.step()
+        st = batch.state
+        rpy = matrix_to_rpy(quat_to_matrix(st.base_quat))
+        feet = ctrl._kinematics(st)["feet"]
+        g = ground_height(cfg, spec, st.base_pos[:, :2])
+        hist.append(dict(
+            z=st.base_pos[:, 2] - g, rp=rpy[:, :2].copy(), sched=ctrl.gait.contact().copy(),
+            meas=st.foot_contact.copy(), feet_z=feet[..., 2].copy(),
+            fb=ctrl.fallbacks,
+        ))
+        v = rotate_inverse(st.base_quat, st.base_lin_vel)[:, 0]
+        vx.append(np.where(alive, v, np.nan))
+        fell = buf["terminated"] & alive
+        t_fell[fell] = (k + 1) * batch.policy_dt
+        alive &= ~buf["terminated"] & ~buf["timed_out"]
+        if not alive.any():
             break
-        if state.time[0] >= args.settle:  # body-frame velocities after the start
-            v_body = R[0].T @ state.base_lin_vel[0]
-            vel.append((v_body[0], v_body[1], state.base_ang_vel[0, 2]))
-    pb.disconnect(cid)
-    v = np.array(vel) if vel else np.full((1, 3), np.nan)
-    t = np.array(ctrl.solve_times) * 1e3
-    return {
-        "vx": v[:, 0].mean(), "vy": v[:, 1].mean(), "wz": v[:, 2].mean(), "fell": fell,
-        "t_fell": state.time[0] if fell else None, "height": state.base_pos[0, 2],
-        "solve_ms_median": np.median(t), "solve_ms_p99": np.percentile(t, 99),
-        "fallbacks": ctrl.metrics()["mpc_qp_fallbacks"],
-    }
+    wall = time.time() - t0
+    batch.close()
+    if args.dump:  # per policy step, for a closer look
+        np.savez(args.dump, cmd=cmd, t_fell=t_fell, vx=np.array(vx),
+                 **{k: np.array([h[k] for h in hist]) for k in hist[0]})
+    vx = np.array(vx)
+    settle = int(1.0 / batch.policy_dt)
+    for i in range(n):
+        mv = np.nanmean(vx[settle:, i]) if np.isfinite(vx[settle:, i]).any() else np.nan
+        print(f"robot {i}: cmd {np.round(cmd[i], 2)}  mean vx {mv:.3f}  fell "
+              f"{'at %.2f s' % t_fell[i] if np.isfinite(t_fell[i]) else 'no'}")
+        if np.isfinite(t_fell[i]) and args.verbose:
+            k_end = int(round(t_fell[i] / batch.policy_dt))
+            for h in hist[max(0, k_end - 15):k_end]:
+                print(f"   z {h['z'][i]:.3f} rp {np.round(h['rp'][i], 2)} sched "
+                      f"{h['sched'][i].astype(int)} meas {h['meas'][i].astype(int)} "
+                      f"feet_z {np.round(h['feet_z'][i], 3)} fb {h['fb']}")
+    t = ctrl.solve_times_valid() * 1e3
+    print(f"falls {np.isfinite(t_fell).sum()}/{n}  fallbacks {ctrl.fallbacks}  wall {wall:.1f} s")
+    print(f"MPC build+solve per robot: median {np.median(t):.3f} ms  p99 {np.percentile(t, 99):.3f} ms")
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--vx", type=float, default=1.0)
-    ap.add_argument("--vy", type=float, default=0.0)
-    ap.add_argument("--wz", type=float, default=0.0)
-    ap.add_argument("--seconds", type=float, default=4.0)
-    ap.add_argument("--settle", type=float, default=1.0, help="skip this start [s] in the means")
-    ap.add_argument("--solve-every", type=int, default=2, help="substeps per MPC solve")
-    ap.add_argument("--uneven", action="store_true")
-    ap.add_argument("--seed", type=int, default=0)
-    r = run(ap.parse_args())
-    print(
-        f"mean vx {r['vx']:.3f}  vy {r['vy']:.3f}  wz {r['wz']:.3f}  fell {r['fell']}"
-        f" (t={r['t_fell']})  final height {r['height']:.3f} m  fallbacks {r['fallbacks']:.0f}\n"
-        f"MPC solve (build + solve) per robot: median {r['solve_ms_median']:.3f} ms,"
-        f" p99 {r['solve_ms_p99']:.3f} ms"
-    )
+    ap.add_argument("--terrain", default="flat")
+    ap.add_argument("--n", type=int, default=4)
+    ap.add_argument("--seed", type=int, default=12345, help="command/reset seed")
+    ap.add_argument("--seconds", type=float, default=6.0)
+    ap.add_argument("--command", type=float, nargs=3, default=None)
+    ap.add_argument("--set", nargs="*", default=[], help="MPC param overrides, key=value")
+    ap.add_argument("-v", "--verbose", action="store_true")
+    ap.add_argument("--dump", default=None, help="write the per-step history to this .npz")
+    run(ap.parse_args())
 
 
 if __name__ == "__main__":

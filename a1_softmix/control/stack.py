@@ -52,7 +52,9 @@ class StackConfig:
     granularity: str = "robot"
     trainable: bool = True  # false: evaluated only (the MPC)
     pd: PDGains = field(default_factory=PDGains)
-    members: dict = field(default_factory=lambda: {"joint_position": {}})
+    # Empty by default: Hydra merges YAML dicts into the schema's, so a default member
+    # here would join every controller.
+    members: dict = field(default_factory=dict)
 
 
 def _softmax_anchored(logits: np.ndarray) -> np.ndarray:

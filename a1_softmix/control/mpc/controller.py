@@ -13,7 +13,6 @@ their rates so the body holds its height and pitch at 1.6 m/s.
 from __future__ import annotations
 
 import time
-from collections import deque
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -27,6 +26,8 @@ from a1_softmix.control.mpc.qp import QPConfig, SparseMPC, rot_z
 from a1_softmix.sim.state import RobotState
 
 # Neutral toe position under each hip in the trunk frame (the thigh sits l0 outward).
+SOLVE_TIMES_LEN = 8192  # slots of the solve_times ring buffer
+
 _NEUTRAL = robot.HIP_OFFSETS + np.outer(robot.LEG_SIDE, [0.0, robot.L0, 0.0])  # (4, 3)
 
 
@@ -124,7 +125,10 @@ class MPCController(Controller):
         self.prev_contact = np.ones((n, 4), bool)
         self.substep = 0
         self.fallbacks = 0
-        self.solve_times: deque[float] = deque(maxlen=10000)  # per robot, build + solve [s]
+        # Ring buffer of recent MPC durations per robot solve (build share + OSQP) [s];
+        # NaN until written. Robot solves of one MPC step fill consecutive slots.
+        self.solve_times = np.full(SOLVE_TIMES_LEN, np.nan)
+        self._solve_count = 0  # total solves written (slot = count mod length)
 
     @property
     def action_dim(self) -> int:
@@ -160,6 +164,10 @@ class MPCController(Controller):
         self.gait.advance(self.dt)
         self.substep += 1
         return tau
+
+    def solve_times_valid(self) -> np.ndarray:
+        """(k,) the filled part of ``solve_times`` [s], in no particular order."""
+        return self.solve_times[: min(self._solve_count, len(self.solve_times))]
 
     def metrics(self) -> dict[str, float]:
         return {"mpc_qp_fallbacks": float(self.fallbacks)}
@@ -256,7 +264,8 @@ class MPCController(Controller):
             else:
                 self.forces[i] = plan[0]
                 self.has_solution[i] = True
-            self.solve_times.append(t_build + time.perf_counter() - t_i)
+            self.solve_times[self._solve_count % SOLVE_TIMES_LEN] = t_build + time.perf_counter() - t_i
+            self._solve_count += 1
 
     def _fallback(self, i: int, contact: np.ndarray) -> None:
         """No QP solution: keep the previous forces on the feet still standing, or, with

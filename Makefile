@@ -1,0 +1,30 @@
+# a1_softmix. `make reproduce` runs the main job, `make test` the tests; each sets up .venv itself.
+PY     := .venv/bin/python
+SCALE  ?= paper
+STAMP  := .venv/.installed
+
+.PHONY: install test test-slow bench reproduce clean
+
+install: $(STAMP)
+
+$(STAMP): requirements.txt pyproject.toml
+	python3 -m venv .venv
+	.venv/bin/pip install -q --upgrade pip
+	.venv/bin/pip install -q -r requirements.txt
+	.venv/bin/pip install -q --no-deps --no-build-isolation -e .
+	touch $@
+
+test: install             ## fast tests (a few minutes on 2 cores)
+	OMP_NUM_THREADS=1 $(PY) -m pytest -q
+
+test-slow: install        ## learning checks and long simulations
+	OMP_NUM_THREADS=1 $(PY) -m pytest -q -m slow
+
+bench: install            ## throughput benchmark -> results/bench.json (run on an idle machine)
+	$(PY) -m a1_softmix.bench
+
+reproduce: install        ## the whole paper pipeline; SCALE=smoke for a few-minute run into scratch/
+	$(PY) -m experiments.reproduce scale=$(SCALE)
+
+clean:
+	rm -rf .venv runs scratch

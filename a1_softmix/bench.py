@@ -1,0 +1,218 @@
+"""Throughput benchmark: ``python -m a1_softmix.bench [hydra overrides]`` (``make bench``).
+
+Measured in one run, so the ratios compare like with like on the same machine state:
+  bare     a minimal single-process loop (Python PD + stepSimulation) over the same
+           robots and worlds as the pool, without the controller stack or the task;
+  pool1/2  the full env (stack, task, observations) in 1 and 2 worker processes,
+           on flat and on uneven ground;
+  paper    one PPO iteration at paper scale (256 robots x 24 steps), split into
+           collection and learning, and the memory of that process tree;
+  mpc      the convex MPC: solve time per robot (median, p99) and control steps/s.
+Writes results/bench.json (or bench.out=PATH). Run it on an otherwise idle machine.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import platform
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import psutil
+import torch
+from hydra import compose, initialize_config_dir
+
+from a1_softmix import cli, robot
+from a1_softmix.config import CONF_DIR, batch_spec, register_configs, validate
+from a1_softmix.envs.pool import RobotPool
+from a1_softmix.envs.vecenv import A1VecEnv
+from a1_softmix.sim.bullet import pb
+from a1_softmix.sim.world import World
+
+DEFAULTS = {"robots": 32, "steps": 150, "paper_envs": 256, "paper_iterations": 3, "mpc_robots": 4,
+            "mpc_seconds": 2.0, "out": "results/bench.json"}
+
+
+def _cfg(*overrides: str):
+    register_configs()
+    with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
+        cfg = compose(config_name="config", overrides=["+task=velocity", *overrides])
+    validate(cfg)
+    return cfg
+
+
+def bare_loop(cfg, n: int, steps: int) -> float:
+    """Robot substeps/s of read joints -> PD to the standing pose -> torque -> step."""
+    spec = batch_spec(cfg, n, 0)
+    per = spec.sim.robots_per_world
+    worlds = [World(np.arange(a, min(a + per, n)), n, spec.sim, spec.terrain) for a in range(0, n, per)]
+    kp, kd = 55.0, 2.0
+    try:
+        t0 = time.perf_counter()
+        for _ in range(steps * spec.sim.decimation):
+            for w in worlds:
+                for b in w.bodies:
+                    js = pb.getJointStates(b, w.joint_ids, physicsClientId=w.client)
+                    q = np.array([s[0] for s in js])
+                    dq = np.array([s[1] for s in js])
+                    tau = np.clip(kp * (robot.DEFAULT_JOINT_POS - q) - kd * dq, -robot.TORQUE_LIMITS,
+                                  robot.TORQUE_LIMITS)
+                    pb.setJointMotorControlArray(b, w.joint_ids, pb.TORQUE_CONTROL, forces=tau.tolist(),
+                                                 physicsClientId=w.client)
+                w.step()
+        return n * steps * spec.sim.decimation / (time.perf_counter() - t0)
+    finally:
+        for w in worlds:
+            w.close()
+
+
+def pool_rate(cfg, n: int, steps: int, workers: int) -> float:
+    """Robot substeps/s of the full env with ``workers`` processes and small random actions."""
+    spec = batch_spec(cfg, n, 0)
+    pool = RobotPool(spec, workers)
+    rng = np.random.default_rng(0)
+    actions = rng.uniform(-0.2, 0.2, (steps, *pool.buffers["action"].shape)).astype(np.float32)
+    try:
+        pool.reset()
+        t0 = time.perf_counter()
+        for a in actions:
+            pool.buffers["action"][:] = a
+            pool.step()
+        return n * steps * spec.sim.decimation / (time.perf_counter() - t0)
+    finally:
+        pool.close()
+
+
+def _tree_memory_mb(pid: int) -> tuple[float, float]:
+    """(sum of RSS, sum of PSS) [MB] of a process and its children."""
+    procs = [psutil.Process(pid), *psutil.Process(pid).children(recursive=True)]
+    rss = sum(p.memory_info().rss for p in procs)
+    try:
+        pss = sum(p.memory_full_info().pss for p in procs)
+    except (psutil.AccessDenied, AttributeError):
+        pss = rss
+    return rss / 2**20, pss / 2**20
+
+
+def paper_iteration(cfg, n: int, iterations: int) -> dict:
+    """Collection and learning time of PPO iterations at paper scale (first is warm-up)."""
+    from a1_softmix.runner import Runner
+    from a1_softmix.train import rsl_rl_config
+
+    torch.set_num_threads(cfg.train.torch_threads)
+    env = A1VecEnv(batch_spec(cfg, n, 0), cfg.env.num_workers)
+    try:
+        runner = Runner(env, rsl_rl_config(cfg), None, "cpu")
+        alg = runner.alg
+        obs = env.get_observations()
+        collect, learn = [], []
+        peak = (0.0, 0.0)
+        for _ in range(iterations):
+            t0 = time.perf_counter()
+            with torch.inference_mode():
+                for _ in range(cfg.train.num_steps_per_env):
+                    obs, rew, dones, extras = env.step(alg.act(obs))
+                    alg.process_env_step(obs, rew, dones, extras)
+                alg.compute_returns(obs)
+            t1 = time.perf_counter()
+            alg.update()
+            t2 = time.perf_counter()
+            collect.append(t1 - t0)
+            learn.append(t2 - t1)
+            peak = max(peak, _tree_memory_mb(os.getpid()))
+    finally:
+        env.close()
+    c, lr = float(np.median(collect[1:] or collect)), float(np.median(learn[1:] or learn))
+    return {"collect_s_per_iter": c, "learn_s_per_iter": lr,
+            "paper_run_minutes": (c + lr) * cfg.train.max_iterations / 60.0,
+            "peak_rss_mb_256": peak[0], "peak_pss_mb_256": peak[1]}
+
+
+def mpc_rate(n: int, seconds: float) -> dict:
+    """MPC solve time per robot and robot control steps/s, in process, flat ground."""
+    from a1_softmix.envs.batch import RobotBatch, allocate
+
+    cfg = _cfg("controller=mpc")
+    spec = batch_spec(cfg, n, 0)
+    buf = allocate(spec)
+    batch = RobotBatch(spec, 0, n, buf)
+    try:
+        batch.reset_all()
+        steps = int(seconds / (spec.sim.dt * spec.sim.decimation))
+        t0 = time.perf_counter()
+        for _ in range(steps):
+            batch.step()
+        wall = time.perf_counter() - t0
+        mpc = batch.stack.members["mpc"]
+        times = np.asarray(mpc.solve_times) * 1e3
+    finally:
+        batch.close()
+    return {"mpc_solve_ms_median": float(np.median(times)), "mpc_solve_ms_p99": float(np.percentile(times, 99)),
+            "mpc_control_steps_per_s": n * steps * spec.sim.decimation / wall,
+            "mpc_fell": int(buf["terminated"].sum())}
+
+
+def main(argv: list[str]) -> dict:
+    opts = dict(DEFAULTS)
+    overrides = []
+    for a in argv:
+        k, _, v = a.partition("=")
+        if k.startswith("bench."):
+            key = k[len("bench."):]
+            if key not in opts:
+                raise cli.ConfigError(f"{k}: unknown; allowed: {', '.join('bench.' + o for o in opts)}")
+            opts[key] = type(opts[key])(v)
+        else:
+            overrides.append(a)
+    cli.check_group_overrides(overrides)
+    flat = _cfg(*overrides)
+    uneven = _cfg("terrain=uneven", *overrides)
+    n, steps = opts["robots"], opts["steps"]
+    out: dict = {}
+    stages = [
+        ("bare_substeps_per_s", lambda: bare_loop(flat, n, steps)),
+        ("pool1_substeps_per_s", lambda: pool_rate(flat, n, steps, 1)),
+        ("pool2_substeps_per_s", lambda: pool_rate(flat, n, steps, 2)),
+        ("pool2_uneven_substeps_per_s", lambda: pool_rate(uneven, n, steps, 2)),
+        ("paper", lambda: paper_iteration(flat, opts["paper_envs"], opts["paper_iterations"])),
+        ("mpc", lambda: mpc_rate(opts["mpc_robots"], opts["mpc_seconds"])),
+    ]
+    for name, fn in stages:
+        t0 = time.perf_counter()
+        r = fn()
+        out.update(r if isinstance(r, dict) else {name: r})
+        print(f"[bench] {name:<28s} done in {time.perf_counter() - t0:5.1f} s", file=sys.stderr)
+    out["pool_over_bare"] = out["pool1_substeps_per_s"] / out["bare_substeps_per_s"]
+    out["scaling_2_over_1"] = out["pool2_substeps_per_s"] / out["pool1_substeps_per_s"]
+    out["uneven_over_flat"] = out["pool2_uneven_substeps_per_s"] / out["pool2_substeps_per_s"]
+    out = {k: (round(v, 4) if isinstance(v, float) else v) for k, v in out.items()}
+    out["targets"] = {"pool_over_bare": ">= 0.9", "scaling_2_over_1": ">= 1.8", "uneven_over_flat": ">= 0.5",
+                      "paper_run_minutes": "<= 30", "peak_rss_mb_256": "<= 2000",
+                      "mpc_solve_ms_median": "<= 0.7"}
+    out["setup"] = {
+        "command": "python -m a1_softmix.bench " + " ".join(argv), "commit": cli.git_commit(),
+        "robots": n, "steps": steps, "robots_per_world": flat.env.sim.robots_per_world,
+        "dt": flat.env.sim.dt, "decimation": flat.env.sim.decimation, "paper_envs": opts["paper_envs"],
+        "cpu_count": os.cpu_count(), "machine": platform.machine(), "python": platform.python_version(),
+        "torch_threads": flat.train.torch_threads, "date": time.strftime("%Y-%m-%d %H:%M"),
+        "load_avg_at_end": os.getloadavg()[0],
+    }
+    path = Path(opts["out"])
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(json.dumps(out, indent=2))
+    width = max(len(k) for k in out)
+    for k, v in out.items():
+        if k not in ("targets", "setup"):
+            print(f"{k:<{width}}  {v}")
+    print(f"wrote {path}")
+    return out
+
+
+if __name__ == "__main__":
+    try:
+        main(sys.argv[1:])
+    except cli.ConfigError as e:
+        cli.die(str(e))
