@@ -94,3 +94,8 @@ class TrotGait:
     def swing_time_left(self) -> np.ndarray:
         """(n, 4) time until touchdown [s] for swing legs, 0 for stance legs."""
         return (1.0 - self.swing_progress()) * self.swing_time * ~self.contact()
+
+    def stance_elapsed(self) -> np.ndarray:
+        """(n, 4) time since the scheduled touchdown [s] for stance legs, 0 for swing legs."""
+        lp = leg_phases(self.phase)
+        return np.where(lp < self.duty[:, None], lp * self.period[:, None], 0.0)

@@ -60,7 +60,7 @@ def swing_curve(
     Args:
         start, end: (..., 3) lift-off and touchdown points [m].
         progress: (...) swing progress s in [0, 1].
-        apex: clearance at mid-swing [m].
+        apex: clearance at mid-swing [m], scalar or (...).
     Returns:
         position (..., 3) [m] and d position / d s (..., 3) [m].
     """
@@ -70,6 +70,7 @@ def swing_curve(
     vel = (end - start) * dblend
     bump = 64.0 * s**3 * (1 - s) ** 3
     dbump = 192.0 * s * s * (1 - s) ** 2 * (1 - 2 * s)
+    apex = np.asarray(apex, dtype=np.float64)[..., None]
     pos[..., 2:] += apex * bump
     vel[..., 2:] += apex * dbump
     return pos, vel

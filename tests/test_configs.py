@@ -1,0 +1,93 @@
+"""Every config composes, types are checked by the schema, launchers compose."""
+
+from __future__ import annotations
+
+import itertools
+import json
+
+import pytest
+from omegaconf import OmegaConf
+from hydra.errors import ConfigCompositionException
+from omegaconf.errors import ValidationError
+
+from a1_softmix.config import group_options, validate
+from a1_softmix.control.stack import ControllerStack
+from tests.conftest import make_cfg, run_module
+
+
+@pytest.mark.parametrize(
+    "task,terrain,controller",
+    list(itertools.product(group_options("task"), group_options("terrain"), group_options("controller"))),
+)
+def test_every_task_terrain_controller_combination_composes_and_validates(task, terrain, controller):
+    cfg = make_cfg(f"+task={task}", f"terrain={terrain}", f"controller={controller}")
+    validate(cfg)
+    assert cfg.run_name == f"{task}_{terrain}_{controller}"
+
+
+def test_defaults_are_the_papers_proposed_mix_at_paper_scale():
+    cfg = make_cfg("+task=velocity")
+    assert cfg.controller.name == "proposed" and cfg.terrain.name == "flat"
+    assert cfg.env.num_envs == 256 and cfg.train.max_iterations == 2000 and cfg.train.num_steps_per_env == 24
+    assert cfg.env.sim.dt == 0.005 and cfg.env.sim.decimation == 4
+    assert cfg.train.actor.hidden_dims == [256, 128, 64] and cfg.train.actor.activation == "elu"
+
+
+def test_controller_members_come_only_from_their_yaml():
+    # Hydra merges YAML dicts into the schema's default: the default must add nothing.
+    assert list(make_cfg("+task=velocity", "controller=mpc").controller.members) == ["mpc"]
+    assert list(make_cfg("+task=velocity", "controller=hybrid").controller.members) == ["joint_position", "torque"]
+
+
+def test_action_size_is_derived_from_the_controllers():
+    dims = {c: ControllerStack(make_cfg("+task=velocity", f"controller={c}").controller, 1, 0.005).action_dim
+            for c in ("proposed", "hybrid", "joint_pd", "position_only", "mpc")}
+    assert dims == {"proposed": 38, "hybrid": 24, "joint_pd": 12, "position_only": 25, "mpc": 0}
+
+
+def test_schema_rejects_a_value_of_the_wrong_type():
+    with pytest.raises((ValidationError, ConfigCompositionException), match="num_envs"):
+        make_cfg("+task=velocity", "env.num_envs=many")
+
+
+def test_smoke_scale_is_small():
+    cfg = make_cfg("+task=velocity", "scale=smoke")
+    assert cfg.env.num_envs <= 16 and cfg.train.max_iterations <= 5
+
+
+@pytest.mark.parametrize("launcher,target", [
+    ("joblib", "hydra_plugins.hydra_joblib_launcher.joblib_launcher.JoblibLauncher"),
+    ("submitit_slurm", "hydra_plugins.hydra_submitit_launcher.submitit_launcher.SlurmLauncher"),
+    ("submitit_local", "hydra_plugins.hydra_submitit_launcher.submitit_launcher.LocalLauncher"),
+])
+def test_sweep_launchers_compose(launcher, target):
+    from hydra import compose, initialize_config_dir
+
+    from a1_softmix.config import CONF_DIR
+
+    with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
+        cfg = compose(config_name="config", overrides=["+task=velocity", f"hydra/launcher={launcher}"],
+                      return_hydra_config=True)
+    assert cfg.hydra.launcher._target_ == target
+
+
+def test_resolved_config_is_plain_data_for_rsl_rl():
+    from a1_softmix.train import rsl_rl_config
+
+    d = rsl_rl_config(make_cfg("+task=velocity"))
+    assert d["actor"]["class_name"] == "MLPModel" and d["obs_groups"]["actor"] == ["policy"]
+    assert isinstance(d["algorithm"], dict) and not OmegaConf.is_config(d["algorithm"])
+
+
+def test_bench_writes_every_figure_it_promises(tmp_path):
+    out = tmp_path / "bench.json"
+    r = run_module("a1_softmix.bench", "bench.robots=4", "bench.steps=5", "bench.paper_envs=8",
+                   "bench.paper_iterations=1", "bench.mpc_seconds=0.4", f"bench.out={out}",
+                   cwd=tmp_path, timeout=300)
+    assert r.returncode == 0, r.stderr[-2000:]
+    b = json.loads(out.read_text())
+    for key in ("bare_substeps_per_s", "pool1_substeps_per_s", "pool2_substeps_per_s", "pool_over_bare",
+                "scaling_2_over_1", "uneven_over_flat", "collect_s_per_iter", "learn_s_per_iter",
+                "paper_run_minutes", "peak_rss_mb_256", "mpc_solve_ms_median", "mpc_solve_ms_p99",
+                "mpc_control_steps_per_s"):
+        assert b[key] > 0, key
