@@ -147,7 +147,8 @@ def mpc_rate(n: int, seconds: float) -> dict:
             batch.step()
         wall = time.perf_counter() - t0
         mpc = batch.stack.members["mpc"]
-        times = np.asarray(mpc.solve_times) * 1e3
+        times = np.asarray(mpc.solve_times, dtype=float) * 1e3
+        times = times[np.isfinite(times) & (times > 0)]  # a ring buffer may hold unused slots
     finally:
         batch.close()
     return {"mpc_solve_ms_median": float(np.median(times)), "mpc_solve_ms_p99": float(np.percentile(times, 99)),

@@ -26,13 +26,18 @@ members:
     osqp_check_termination: 5
     # Body
     body_height: 0.26        # trunk COM above the ground [m]
+    slope_follow: 1.0        # share of the foot-estimated ground slope the body follows
+    max_slope: 0.25          # clip of that roll/pitch reference [rad]
     # Gait (trot)
     swing_time: 0.16         # [s]
     stance_max: 0.30         # stance time at standstill [s]
     stance_min: 0.16         # shortest stance time [s]
     stance_slope: 0.09       # stance shortening [s per m/s]
     # Swing legs
-    swing_height: 0.08       # apex clearance [m]
+    swing_height: 0.08       # apex clearance over the higher swing end [m]
+    early_touchdown: 0.5     # swing progress after which foot contact ends the swing
+    reach_speed: 0.5         # late touchdown: toe target sinks this fast [m/s]
+    reach_depth: 0.08        # ... down to this far below the foothold [m]
     raibert_gain: 0.1        # foothold velocity feedback [s]
     swing_kp: [60.0, 60.0, 60.0]   # [N m/rad]
     swing_kd: [0.8, 0.8, 0.6]      # [N m s/rad]

@@ -137,6 +137,7 @@ def _standing(n: int = 1) -> RobotState:
     state.q[:] = robot.DEFAULT_JOINT_POS
     state.base_pos[:, 2] = robot.STANDING_HEIGHT
     state.command[:, 0] = 0.5
+    state.foot_force[:, :, 2] = 30.0  # every toe on the ground
     return state
 
 

@@ -19,15 +19,16 @@ import numpy as np
 
 from a1_softmix import kinematics, robot
 from a1_softmix.control.base import Controller, register
-from a1_softmix.control.mpc import swing
+from a1_softmix.control.mpc import ground, swing
 from a1_softmix.control.mpc.gait import TrotGait
 from a1_softmix.control.mpc.model import body_model
-from a1_softmix.control.mpc.qp import QPConfig, SparseMPC, rot_z
+from a1_softmix.control.mpc.qp import QPConfig, SparseMPC
 from a1_softmix.sim.state import RobotState
 
 # Neutral toe position under each hip in the trunk frame (the thigh sits l0 outward).
 SOLVE_TIMES_LEN = 8192  # slots of the solve_times ring buffer
 
+_Z = np.array([0.0, 0.0, 1.0])
 _NEUTRAL = robot.HIP_OFFSETS + np.outer(robot.LEG_SIDE, [0.0, robot.L0, 0.0])  # (4, 3)
 
 
@@ -83,13 +84,18 @@ class MPCController(Controller):
         osqp_check_termination: int = 5  # convergence check interval [iterations]
         # Body
         body_height: float = 0.26  # trunk COM above the ground [m]
+        slope_follow: float = 1.0  # share of the estimated ground slope the body follows
+        max_slope: float = 0.25  # clip of the roll/pitch reference from the slope [rad]
         # Gait (trot)
         swing_time: float = 0.16  # [s]
         stance_max: float = 0.30  # stance time at standstill [s]
         stance_min: float = 0.16  # shortest stance time [s]
         stance_slope: float = 0.09  # stance shortening [s per m/s of command]
         # Swing legs
-        swing_height: float = 0.08  # apex clearance [m]
+        swing_height: float = 0.08  # apex clearance over the higher swing end [m]
+        early_touchdown: float = 0.5  # swing progress after which contact ends the swing
+        reach_speed: float = 0.5  # late touchdown: the toe target sinks this fast [m/s]
+        reach_depth: float = 0.08  # ... down to this far below the foothold [m]
         raibert_gain: float = 0.1  # foothold velocity feedback [s]
         swing_kp: list = field(default_factory=lambda: [60.0, 60.0, 60.0])  # [N·m/rad]
         swing_kd: list = field(default_factory=lambda: [0.8, 0.8, 0.6])  # [N·m·s/rad]
@@ -117,18 +123,25 @@ class MPCController(Controller):
         self.gait = TrotGait(num_envs, p.swing_time, p.stance_max, p.stance_min, p.stance_slope)
         self.kp = np.tile(p.swing_kp, robot.NUM_LEGS)
         self.kd = np.tile(p.swing_kd, robot.NUM_LEGS)
+        # Constant pieces of every solve, computed once.
+        self._t = np.arange(p.horizon) * p.mpc_dt  # (N,) start of each MPC step [s]
+        self._t1 = self._t + p.mpc_dt  # (N,) end of each step: times of x_1..x_N [s]
+        self._rel = (_NEUTRAL - self.com_offset - self.trunk_com)[:, :2]  # (4, 2) trunk axes
         n = num_envs
         self.forces = np.zeros((n, 4, 3))  # current stance forces, world axes [N]
         self.has_solution = np.zeros(n, bool)
         self.liftoff = np.zeros((n, 4, 3))  # toe position at lift-off, world [m]
-        self.foot_z = np.zeros((n, 4))  # last stance toe height per leg [m]
-        self.prev_contact = np.ones((n, 4), bool)
+        self.ground_pts = np.zeros((n, 4, 3))  # each foot's last contact point, world [m]
+        self.loaded = np.zeros((n, 4), bool)  # feet carrying load (see ground.stance_state)
+        self.prev_sched = np.ones((n, 4), bool)  # scheduled stance at the previous substep
         self.substep = 0
         self.fallbacks = 0
-        # Ring buffer of recent MPC durations per robot solve (build share + OSQP) [s];
-        # NaN until written. Robot solves of one MPC step fill consecutive slots.
+        # Ring buffer of recent MPC durations per robot solve (its share of the batched
+        # build + its OSQP solve) [s], for benchmarks (median, p99); NaN until written.
+        # The robots of one MPC step fill consecutive slots; ``solve_times_valid``
+        # returns the written part.
         self.solve_times = np.full(SOLVE_TIMES_LEN, np.nan)
-        self._solve_count = 0  # total solves written (slot = count mod length)
+        self._solve_count = 0  # solves written so far (next slot: count mod length)
 
     @property
     def action_dim(self) -> int:
@@ -141,8 +154,11 @@ class MPCController(Controller):
         self.gait.reset(ids)
         kin = self._kinematics(state)
         self.liftoff[ids] = kin["feet"][ids]
-        self.foot_z[ids] = kin["feet"][ids, :, 2]
-        self.prev_contact[ids] = True
+        # Until a foot touches, assume the ground just under the lowest toe.
+        self.ground_pts[ids] = kin["feet"][ids]
+        self.ground_pts[ids, :, 2] = kin["feet"][ids, :, 2].min(-1, keepdims=True) - robot.TOE_RADIUS
+        self.loaded[ids] = False
+        self.prev_sched[ids] = True
         self.forces[ids] = 0.0
         self.forces[ids, :, 2] = self.mass * robot.GRAVITY / 4
         self.has_solution[ids] = False
@@ -151,22 +167,30 @@ class MPCController(Controller):
         self.gait.set_speed(np.linalg.norm(state.command[:, :2], axis=-1))
 
     def output(self, state: RobotState) -> np.ndarray:
+        p = self.params
         kin = self._kinematics(state)
-        contact = self.gait.contact()  # (n, 4)
-        lifted = self.prev_contact & ~contact
-        self.liftoff[lifted] = kin["feet"][lifted]
-        self.foot_z = np.where(contact, kin["feet"][..., 2], self.foot_z)
-        self.prev_contact = contact
-        footholds = self._footholds(state, kin)
-        if self.substep % self.params.solve_every == 0:
-            self._solve(state, kin, footholds)
-        tau = self._torques(state, kin, contact, footholds)
+        feet = kin["feet"]
+        sched = self.gait.contact()  # (n, 4)
+        prog = self.gait.swing_progress()
+        measured = state.foot_contact
+        loaded = ground.stance_state(sched, self.loaded, measured, prog, p.early_touchdown)
+        # Lift-off: a foot stops carrying load, or its swing starts without it ever loading.
+        lifted = ~loaded & (self.loaded | (self.prev_sched & ~sched))
+        self.liftoff[lifted] = feet[lifted]
+        self.loaded, self.prev_sched = loaded, sched
+        contact_pt = feet - [0.0, 0.0, robot.TOE_RADIUS]
+        self.ground_pts = np.where(measured[..., None], contact_pt, self.ground_pts)
+        plane = ground.fit_plane(self.ground_pts)
+        footholds = self._footholds(state, kin, plane)
+        if self.substep % p.solve_every == 0:
+            self._solve(state, kin, footholds, plane, loaded)
+        tau = self._torques(state, kin, loaded, sched, footholds)
         self.gait.advance(self.dt)
         self.substep += 1
         return tau
 
     def solve_times_valid(self) -> np.ndarray:
-        """(k,) the filled part of ``solve_times`` [s], in no particular order."""
+        """(k,) the written part of the ``solve_times`` ring buffer [s], unordered."""
         return self.solve_times[: min(self._solve_count, len(self.solve_times))]
 
     def metrics(self) -> dict[str, float]:
@@ -185,31 +209,34 @@ class MPCController(Controller):
         feet_trunk = kinematics.leg_fk(state.q) + robot.HIP_OFFSETS  # (n, 4, 3)
         feet = origin[:, None] + np.einsum("nij,nlj->nli", R, feet_trunk)
         rpy = matrix_to_rpy(R)
-        return {"R": R, "rpy": rpy, "com": com, "com_vel": com_vel, "origin": origin, "feet": feet}
-
-    def _ground(self) -> np.ndarray:
-        """(n,) ground height estimate [m]: mean of the toes' last stance heights."""
-        return self.foot_z.mean(axis=1) - robot.TOE_RADIUS
+        return {
+            "R": R, "rpy": rpy, "com": com, "com_vel": com_vel, "com_arm": com_arm,
+            "origin": origin, "feet": feet,
+        }
 
     def _cmd_world(self, state: RobotState, yaw: np.ndarray) -> np.ndarray:
         """(n, 2) commanded planar velocity in world axes [m/s]."""
-        return np.einsum("nij,nj->ni", rot_z(yaw)[:, :2, :2], state.command[:, :2])
+        c, s = np.cos(yaw), np.sin(yaw)
+        vx, vy = state.command[:, 0], state.command[:, 1]
+        return np.stack([c * vx - s * vy, s * vx + c * vy], -1)
 
-    def _neutral_xy(self, yaw: np.ndarray) -> np.ndarray:
-        """(n, 4, 2) neutral toe positions relative to the COM, world axes [m]."""
-        rel = _NEUTRAL - self.com_offset - self.trunk_com  # trunk axes, from the whole COM
-        return np.einsum("nij,lj->nli", rot_z(yaw)[:, :2, :2], rel[:, :2])
+    def _rotate_rel(self, yaw: np.ndarray) -> np.ndarray:
+        """(n, k, 4, 2) neutral toe offsets from the COM for yaw (n, k) [rad], world axes."""
+        c, s = np.cos(yaw)[..., None], np.sin(yaw)[..., None]
+        x, y = self._rel[:, 0], self._rel[:, 1]
+        return np.stack([c * x - s * y, s * x + c * y], -1)
 
-    def _footholds(self, state: RobotState, kin: dict) -> np.ndarray:
-        """(n, 4, 3) touchdown points of the swing legs, world [m] (updated every step)."""
+    def _footholds(self, state: RobotState, kin: dict, plane: np.ndarray) -> np.ndarray:
+        """(n, 4, 3) touchdown points of the swing legs (toe centres), world [m]; z on
+        the ground plane estimated from the stance feet (updated every substep)."""
         p = self.params
         t_left = self.gait.swing_time_left()  # (n, 4)
         yaw = kin["rpy"][:, 2]
         wz = state.command[:, 2]
         # Hip position at touchdown: the body keeps its velocity and turns at wz.
         yaw_td = yaw[:, None] + wz[:, None] * t_left  # (n, 4)
-        rel = (_NEUTRAL - self.com_offset - self.trunk_com)[:, :2]  # (4, 2)
         c, s = np.cos(yaw_td), np.sin(yaw_td)
+        rel = self._rel
         hip_xy = np.stack([c * rel[:, 0] - s * rel[:, 1], s * rel[:, 0] + c * rel[:, 1]], -1)
         vel_xy = kin["com_vel"][:, :2]
         rel_td = swing.raibert_foothold(
@@ -217,41 +244,48 @@ class MPCController(Controller):
             p.raibert_gain, p.body_height,
         )
         xy = kin["com"][:, None, :2] + vel_xy[:, None] * t_left[..., None] + rel_td
-        z = self._ground()[:, None] + robot.TOE_RADIUS
-        return np.concatenate([xy, np.broadcast_to(z, xy.shape[:2])[..., None]], -1)
+        z = ground.plane_height(plane, xy) + robot.TOE_RADIUS
+        return np.concatenate([xy, z[..., None]], -1)
 
-    def _solve(self, state: RobotState, kin: dict, footholds: np.ndarray) -> None:
+    def _solve(
+        self, state: RobotState, kin: dict, footholds: np.ndarray, plane: np.ndarray,
+        loaded: np.ndarray,
+    ) -> None:
         """Run the MPC for every robot and update ``self.forces``."""
         t0 = time.perf_counter()
         p, n, N = self.params, self.num_envs, self.params.horizon
-        t = np.arange(N) * p.mpc_dt  # (N,) start of each step [s]
         rpy, yaw = kin["rpy"], kin["rpy"][:, 2]
         wz = state.command[:, 2]
         v_cmd = self._cmd_world(state, yaw)  # (n, 2)
-        x0 = np.concatenate([rpy, kin["com"], state.base_ang_vel, kin["com_vel"]], -1)
-        # Reference x_1..x_N: level body at the set height, moving at the command.
-        z_ref = self._ground() + p.body_height + (kin["R"] @ self.com_offset)[:, 2]
-        t1 = (t + p.mpc_dt)[None, :]  # (1, N)
+        com = kin["com"]
+        x0 = np.concatenate([rpy, com, state.base_ang_vel, kin["com_vel"]], -1)
+        # Reference x_1..x_N: body parallel to the estimated ground at the set height,
+        # moving at the command.
+        t1 = self._t1
         x_ref = np.zeros((n, N, 12))
+        x_ref[:, :, 0:2] = (p.slope_follow * ground.plane_roll_pitch(plane, yaw, p.max_slope))[:, None]
         x_ref[:, :, 2] = yaw[:, None] + wz[:, None] * t1
-        x_ref[:, :, 3:5] = kin["com"][:, None, :2] + v_cmd[:, None] * t1[..., None]
-        x_ref[:, :, 5] = z_ref[:, None]
+        xy_ref = com[:, None, :2] + v_cmd[:, None] * t1[:, None]  # (n, N, 2)
+        x_ref[:, :, 3:5] = xy_ref
+        z_ref = ground.plane_height(plane, xy_ref) + p.body_height + kin["com_arm"][:, None, 2]
+        x_ref[:, :, 5] = z_ref
         x_ref[:, :, 8] = wz[:, None]
         x_ref[:, :, 9:11] = v_cmd[:, None]
-        # Feet over the horizon: a foot standing since now stays put; any other stance
-        # foot stands where its swing will put it (future touchdowns: neutral point).
-        contact = self.gait.contact(t)  # (n, N, 4)
-        still = np.cumprod(contact & contact[:, :1], axis=1).astype(bool)
-        com_t = np.concatenate([x_ref[:, :, 3:5], np.repeat(z_ref[:, None], N, 1)[..., None]], -1)
-        later = com_t[:, :, None, :2] + self._neutral_xy(yaw)[:, None] + (
+        # Feet over the horizon: step 0 is the measured stance (loaded feet); a foot
+        # loaded now stays put while the schedule keeps it down; any other stance foot
+        # stands where its swing will put it (future touchdowns: neutral point).
+        contact = self.gait.contact(self._t)  # (n, N, 4)
+        contact[:, 0] = loaded
+        still = np.logical_and.accumulate(contact & loaded[:, None], axis=1)
+        later_xy = xy_ref[:, :, None] + self._rotate_rel(np.broadcast_to(yaw[:, None], (n, N))) + (
             v_cmd * self.gait.stance[:, None] / 2
-        )[:, None, None]
-        planned = np.where(
-            (~contact[:, :1])[..., None], footholds[:, None, :, :2], later
-        )  # (n, N, 4, 2)
-        feet = np.where(still[..., None], kin["feet"][:, None], np.concatenate(
-            [planned, np.broadcast_to(footholds[:, None, :, 2:], planned.shape[:-1] + (1,))], -1
-        ))
+        )[:, None, None]  # (n, N, 4, 2)
+        swinging = ~loaded[:, None, :, None]  # not loaded now: its planned foothold
+        planned_xy = np.where(swinging, footholds[:, None, :, :2], later_xy)
+        planned_z = ground.plane_height(plane, planned_xy) + robot.TOE_RADIUS
+        planned = np.concatenate([planned_xy, planned_z[..., None]], -1)
+        feet = np.where(still[..., None], kin["feet"][:, None], planned)
+        com_t = np.concatenate([xy_ref, z_ref[..., None]], -1)  # (n, N, 3)
         r = feet - com_t[:, :, None, :]  # (n, N, 4, 3)
         r[..., 2] -= robot.TOE_RADIUS  # forces act at the contact point, below the toe centre
         data = self.qp.build(x0, x_ref, r, contact)
@@ -260,7 +294,7 @@ class MPCController(Controller):
             t_i = time.perf_counter()
             plan, _status = self.qp.solve_one(i, data)
             if plan is None:
-                self._fallback(i, contact[i, 0])
+                self._fallback(i, loaded[i])
             else:
                 self.forces[i] = plan[0]
                 self.has_solution[i] = True
@@ -279,16 +313,24 @@ class MPCController(Controller):
         self.forces[i, :, 2] = self.mass * robot.GRAVITY * contact / max(contact.sum(), 1)
 
     def _torques(
-        self, state: RobotState, kin: dict, contact: np.ndarray, footholds: np.ndarray
+        self, state: RobotState, kin: dict, loaded: np.ndarray, sched: np.ndarray,
+        footholds: np.ndarray,
     ) -> np.ndarray:
-        """(n, 12) joint torques: τ = -Jᵀ f for stance legs, joint PD on swing legs."""
+        """(n, 12) joint torques: τ = -Jᵀ f for loaded legs, joint PD on the others."""
         p = self.params
         R = kin["R"]
-        f_trunk = np.einsum("nji,nlj->nli", R, self.forces * contact[..., None])
+        f_trunk = np.einsum("nji,nlj->nli", R, self.forces * loaded[..., None])
         tau_stance = swing.stance_torques(state.q, f_trunk)
         prog = self.gait.swing_progress()
-        pos, dpos = swing.swing_curve(self.liftoff, footholds, prog, p.swing_height)
+        # Clear the higher end of the swing by the apex, not just their mean.
+        apex = p.swing_height + 0.5 * np.abs(footholds[..., 2] - self.liftoff[..., 2])
+        pos, dpos = swing.swing_curve(self.liftoff, footholds, prog, apex)
         vel = dpos / p.swing_time  # world [m/s]
+        # Late touchdown (stance scheduled, no contact yet): keep reaching down.
+        late = sched & ~loaded
+        reach = np.minimum(p.reach_speed * self.gait.stance_elapsed(), p.reach_depth)
+        pos = np.where(late[..., None], footholds - reach[..., None] * _Z, pos)
+        vel = np.where(late[..., None], -p.reach_speed * _Z, vel)
         origin = kin["origin"]
         target_hip = np.einsum("nji,nlj->nli", R, pos - origin[:, None]) - robot.HIP_OFFSETS
         # Toe velocity relative to the translating trunk, trunk axes. The body's angular
@@ -296,5 +338,5 @@ class MPCController(Controller):
         # counter-rotate against the light trunk, which excites roll.
         vel_trunk = np.einsum("nji,nlj->nli", R, vel - state.base_lin_vel[:, None])
         tau_swing = swing.joint_pd(state.q, state.dq, target_hip, vel_trunk, self.kp, self.kd)
-        stance = np.repeat(contact, 3, axis=1)  # (n, 12)
+        stance = np.repeat(loaded, 3, axis=1)  # (n, 12)
         return np.where(stance, tau_stance, tau_swing)
