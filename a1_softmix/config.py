@@ -52,6 +52,8 @@ class EvalConfig:
     seed: int = 12345  # command stream, separate from training's
     command: Optional[list] = None  # [vx, vy, wz] for every robot
     traces: bool = True  # per-robot, per-step CSV of weights, contacts, velocity
+    episode_s: Optional[float] = None  # null: the task's episode length (20 s); smoke scale shortens it
+    redo: bool = False  # evaluate again even if metrics.json is newer than the checkpoint
 
 
 @dataclass
@@ -113,6 +115,8 @@ def validate(cfg, num_envs: int | None = None) -> None:
         raise ConfigError(f"ablation={cfg.ablation!r} is not allowed; allowed: {', '.join(ABLATIONS)}")
     if cfg.terrain.grid <= 0 or cfg.terrain.height_range < 0:
         raise ConfigError("terrain.grid must be > 0 and terrain.height_range >= 0")
+    if cfg.eval.episode_s is not None and not cfg.eval.episode_s > 0:
+        raise ConfigError(f"eval.episode_s={cfg.eval.episode_s}: must be > 0 [s] or null")
     if cfg.eval.command is not None and len(cfg.eval.command) != 3:
         raise ConfigError(f"eval.command={list(cfg.eval.command)}: give [vx, vy, wz]")
     Task(cfg.task)  # reward terms and command ranges

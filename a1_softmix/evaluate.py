@@ -26,7 +26,7 @@ from a1_softmix import cli, robot
 from a1_softmix.config import batch_spec, register_configs, validate
 from a1_softmix.control.stack import ConfigError, ControllerStack
 from a1_softmix.envs.pool import RobotPool
-from a1_softmix.metrics import air_times, first_episode_mask, rmse
+from a1_softmix.metrics import air_times, first_episode_mask, rmse, running_air_time
 from a1_softmix.observations import OBS_DIM
 from a1_softmix.policy import load_policy
 from a1_softmix.runner import progress_bar
@@ -46,6 +46,22 @@ if not OmegaConf.has_resolver("a1.eval_tag"):
     OmegaConf.register_new_resolver("a1.eval_tag", _eval_tag)
 
 
+def overrides_from_checkpoint(argv: list[str]) -> list[str]:
+    """With ``checkpoint=PATH`` and no task, take task/terrain/controller from the training
+    config saved beside the checkpoint (config.yaml or .hydra/config.yaml)."""
+    given = {a.split("=", 1)[0].lstrip("+~"): a.split("=", 1)[1] for a in argv if "=" in a}
+    if "checkpoint" not in given or "task" in given or "experiment" in given:
+        return argv
+    ckpt = Path(given["checkpoint"])
+    for cand in (ckpt.parent / "config.yaml", ckpt.parent / ".hydra" / "config.yaml"):
+        if cand.is_file():
+            saved = OmegaConf.load(cand)
+            extra = [f"+task={saved.task.name}"]
+            extra += [f"{g}={saved[g].name}" for g in ("terrain", "controller") if g not in given]
+            return [*argv, *extra]
+    raise ConfigError(f"checkpoint={ckpt}: no config.yaml beside it to read the task from; add +task=velocity or +task=dash")
+
+
 def default_checkpoint(cfg) -> Path:
     return Path("runs") / cfg.scale / cfg.run_name / f"seed{cfg.seed}" / "policy.pt"
 
@@ -55,6 +71,8 @@ def run_protocol(cfg, policy, out_dir: Path) -> dict:
     task = OmegaConf.to_object(cfg.task)
     if cfg.eval.command is not None:  # one fixed command for every robot
         task.commands = {k: [float(v), float(v)] for k, v in zip(("vx", "vy", "wz"), cfg.eval.command)}
+    if cfg.eval.episode_s is not None:
+        task.episode_s = float(cfg.eval.episode_s)
     spec = batch_spec(cfg, cfg.eval.num_envs, cfg.eval.seed, cfg.ablation)
     spec.task = task
     n = spec.num_total
@@ -126,6 +144,9 @@ def run_protocol(cfg, policy, out_dir: Path) -> dict:
             tr[f"w_{name}"] = R["weights"][t_idx, r_idx, j]
         for f, leg in enumerate(robot.LEGS):
             tr[f"contact_{leg}"] = R["contact"][t_idx, r_idx, f].astype(int)
+        flight = running_air_time(R["contact"], dt)
+        for f, leg in enumerate(robot.LEGS):
+            tr[f"air_time_{leg}"] = flight[t_idx, r_idx, f]
         for j, c in enumerate(("vx", "vy", "vz")):
             tr[c] = R["lin"][t_idx, r_idx, j]
         tr["wz"] = R["ang"][t_idx, r_idx, 2]
@@ -144,6 +165,10 @@ def main(cfg) -> dict:
         ckpt = Path(cfg.checkpoint) if cfg.checkpoint else default_checkpoint(cfg)
         actor_cfg = OmegaConf.to_container(cfg.train.actor, resolve=True)
         policy = load_policy(ckpt, OBS_DIM, stack.action_dim, actor_cfg)
+    done = out_dir / "metrics.json"
+    if done.exists() and not cfg.eval.redo and (ckpt is None or done.stat().st_mtime > ckpt.stat().st_mtime):
+        print(f"already evaluated: {done} (eval.redo=true to run again)")
+        return json.loads(done.read_text())
     torch.set_num_threads(1)
     metrics = run_protocol(cfg, policy, out_dir)
     metrics.update({
@@ -159,7 +184,10 @@ def main(cfg) -> dict:
 
 
 if __name__ == "__main__":
+    import sys
+
     try:
+        sys.argv[1:] = overrides_from_checkpoint(sys.argv[1:])
         cli.entry(main)()
     except ConfigError as e:
         cli.die(str(e))

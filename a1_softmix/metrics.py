@@ -40,3 +40,13 @@ def rmse(err: np.ndarray, mask: np.ndarray) -> float:
     """Root mean square of err over the True entries of mask."""
     e = err[mask]
     return float(np.sqrt(np.mean(e**2))) if e.size else float("nan")
+
+
+def running_air_time(contact: np.ndarray, dt: float) -> np.ndarray:
+    """(T, n, 4) bool contacts -> (T, n, 4) time each foot has been in the air [s] (0 in contact)."""
+    out = np.zeros(contact.shape)
+    acc = np.zeros(contact.shape[1:])
+    for t in range(contact.shape[0]):
+        acc = np.where(contact[t], 0.0, acc + dt)
+        out[t] = acc
+    return out

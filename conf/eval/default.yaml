@@ -6,3 +6,5 @@ num_workers: 2
 seed: 12345
 command: null     # [vx, vy, wz] fixes one command for all robots
 traces: true
+episode_s: null  # null: the task's 20 s
+redo: false      # true: evaluate again even if metrics.json is up to date

@@ -9,3 +9,4 @@ train:
   save_interval: 2
 eval:
   num_envs: 8
+  episode_s: 2.0     # evaluation episodes of 2 s instead of 20 s

@@ -183,3 +183,86 @@ def test_yaml_lists_every_param_with_its_default():
     }
     assert members == defaults
     MPCController.Params(**members)
+
+
+def test_ground_plane_from_hand_made_foot_points():
+    from a1_softmix.control.mpc import ground
+
+    # Four contact points on z = 0.03 + 0.1 x - 0.2 y, plus a level set.
+    xy = np.array([[0.2, -0.15], [0.2, 0.15], [-0.2, -0.15], [-0.2, 0.15]])
+    z = 0.03 + 0.1 * xy[:, 0] - 0.2 * xy[:, 1]
+    pts = np.stack([np.c_[xy, z], np.c_[xy, np.full(4, 0.05)]])  # (2, 4, 3)
+    coef = ground.fit_plane(pts, slope_reg=0.0)
+    np.testing.assert_allclose(coef, [[0.03, 0.1, -0.2], [0.05, 0.0, 0.0]], atol=1e-12)
+    np.testing.assert_allclose(ground.plane_height(coef, np.zeros((2, 1, 2)))[:, 0], [0.03, 0.05])
+    # The ridge pulls the slopes towards level but keeps the mean height.
+    reg = ground.fit_plane(pts, slope_reg=1.0)
+    assert np.all(np.abs(reg[0, 1:]) < np.abs(coef[0, 1:]))
+    np.testing.assert_allclose(ground.plane_height(reg, pts[:, None, :, :2].mean(2)).ravel(), pts[..., 2].mean(1))
+    # Heading +x: uphill ahead (b > 0) is nose up, ground rising to the right is roll < 0.
+    rp = ground.plane_roll_pitch(coef, np.zeros(2), max_angle=1.0)
+    np.testing.assert_allclose(rp[0], [np.arctan(-0.2), -np.arctan(0.1)])
+    # Turned to face +y, the same plane falls ahead (nose down) and to the left.
+    rp90 = ground.plane_roll_pitch(coef, np.full(2, np.pi / 2), max_angle=1.0)
+    np.testing.assert_allclose(rp90[0], [-np.arctan(0.1), np.arctan(0.2)], atol=1e-12)
+    assert np.all(np.abs(ground.plane_roll_pitch(coef * 10, np.zeros(2), 0.25)) <= 0.25)
+
+
+def test_stance_state_handles_early_and_late_touchdown():
+    from a1_softmix.control.mpc import ground
+
+    sched = np.array([[True, True, False, False]])
+    measured = np.array([[False, True, True, True]])
+    prog = np.array([[0.0, 0.0, 0.3, 0.8]])
+    loaded = ground.stance_state(sched, np.zeros((1, 4), bool), measured, prog, early_after=0.5)
+    # Late foot 0 waits for contact; foot 1 loads; foot 2's contact is too early in its
+    # swing (a scuff); foot 3 touched down early and loads.
+    assert loaded.tolist() == [[False, True, False, True]]
+    # Once touched, a stance foot stays loaded through a brief loss of contact...
+    again = ground.stance_state(sched, loaded, np.zeros((1, 4), bool), prog, 0.5)
+    assert again.tolist() == [[False, True, False, True]]
+    # ... and is released at its next swing's start.
+    off = ground.stance_state(np.zeros((1, 4), bool), loaded, measured, np.zeros((1, 4)), 0.5)
+    assert not off.any()
+
+
+def test_airborne_robot_applies_no_stance_torque_and_estimates_ground_on_touchdown():
+    ctrl = MPCController(1, MPCController.Params(), 0.005)
+    state = _standing()
+    state.foot_force[:] = 0.0  # dropped from the air: no toe touches
+    ctrl.reset(np.array([0]), state)
+    ctrl.process(np.zeros((1, 0)), state)
+    ctrl.output(state)
+    assert not ctrl.loaded.any()  # no foot pushes before it touches
+    state.base_pos[:, 2] += 0.04  # now on ground 4 cm higher... the toes tell
+    state.foot_force[:, :, 2] = 30.0
+    ctrl.output(state)
+    feet_z = ctrl._kinematics(state)["feet"][0, :, 2]
+    np.testing.assert_allclose(ctrl.ground_pts[0, :, 2], feet_z - robot.TOE_RADIUS)
+    assert ctrl.loaded[0].tolist() == ctrl.gait.contact()[0].tolist()
+
+
+def test_caught_toe_holds_the_robot_still():
+    ctrl = MPCController(1, MPCController.Params(), 0.005)
+    state = _standing()
+    ctrl.reset(np.array([0]), state)
+    state.foot_force[0, 1, 2] = -200.0  # the terrain pulls toe FL down
+    ctrl.process(np.zeros((1, 0)), state)
+    ctrl.output(state)
+    assert ctrl.pinned[0].tolist() == [False, True, False, False] and ctrl.hold[0]
+    assert ctrl.loaded[0, 1]  # FL stays a stance foot
+
+
+def test_solve_times_ring_buffer():
+    from a1_softmix.control.mpc.controller import SOLVE_TIMES_LEN
+
+    ctrl = MPCController(2, MPCController.Params(), 0.005)
+    state = _standing(2)
+    ctrl.reset(np.arange(2), state)
+    ctrl.process(np.zeros((2, 0)), state)
+    for _ in range(4):  # solve_every 2: two MPC steps
+        ctrl.output(state)
+    assert isinstance(ctrl.solve_times, np.ndarray) and ctrl.solve_times.shape == (SOLVE_TIMES_LEN,)
+    t = ctrl.solve_times_valid()
+    assert t.shape == (4,) and np.all((t > 0) & (t < 1.0))
+    assert np.isnan(ctrl.solve_times[4:]).all()

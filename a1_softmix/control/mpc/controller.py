@@ -96,6 +96,7 @@ class MPCController(Controller):
         early_touchdown: float = 0.5  # swing progress after which contact ends the swing
         reach_speed: float = 0.5  # late touchdown: the toe target sinks this fast [m/s]
         reach_depth: float = 0.08  # ... down to this far below the foothold [m]
+        caught_force: float = 10.0  # downward ground force that marks a caught toe [N]
         raibert_gain: float = 0.1  # foothold velocity feedback [s]
         swing_kp: list = field(default_factory=lambda: [60.0, 60.0, 60.0])  # [N·m/rad]
         swing_kd: list = field(default_factory=lambda: [0.8, 0.8, 0.6])  # [N·m·s/rad]
@@ -133,6 +134,8 @@ class MPCController(Controller):
         self.liftoff = np.zeros((n, 4, 3))  # toe position at lift-off, world [m]
         self.ground_pts = np.zeros((n, 4, 3))  # each foot's last contact point, world [m]
         self.loaded = np.zeros((n, 4), bool)  # feet carrying load (see ground.stance_state)
+        self.pinned = np.zeros((n, 4), bool)  # toes caught under the terrain
+        self.hold = np.zeros(n, bool)  # robots standing still while a toe is caught
         self.prev_sched = np.ones((n, 4), bool)  # scheduled stance at the previous substep
         self.substep = 0
         self.fallbacks = 0
@@ -158,6 +161,8 @@ class MPCController(Controller):
         self.ground_pts[ids] = kin["feet"][ids]
         self.ground_pts[ids, :, 2] = kin["feet"][ids, :, 2].min(-1, keepdims=True) - robot.TOE_RADIUS
         self.loaded[ids] = False
+        self.pinned[ids] = False
+        self.hold[ids] = False
         self.prev_sched[ids] = True
         self.forces[ids] = 0.0
         self.forces[ids, :, 2] = self.mass * robot.GRAVITY / 4
@@ -170,20 +175,31 @@ class MPCController(Controller):
         p = self.params
         kin = self._kinematics(state)
         feet = kin["feet"]
-        sched = self.gait.contact()  # (n, 4)
-        prog = self.gait.swing_progress()
         measured = state.foot_contact
+        # A toe the ground pulls down is caught under the terrain (in PyBullet: under the
+        # heightfield's sheet where it meets the plane, e.g. spawned inside it). It
+        # cannot lift, so it stays a stance foot and the robot holds still on all four
+        # feet (walking on drags it over) until the toe comes free.
+        caught = state.foot_force[..., 2] < -p.caught_force
+        self.pinned = caught | (self.pinned & measured)
+        self.hold = self.pinned.any(axis=1)
+        sched = self.gait.contact() | self.hold[:, None]  # (n, 4)
+        prog = self.gait.swing_progress()
         loaded = ground.stance_state(sched, self.loaded, measured, prog, p.early_touchdown)
+        loaded |= self.pinned
+        cmd = np.where(self.hold[:, None], 0.0, state.command)  # (n, 3) tracked command
         # Lift-off: a foot stops carrying load, or its swing starts without it ever loading.
         lifted = ~loaded & (self.loaded | (self.prev_sched & ~sched))
         self.liftoff[lifted] = feet[lifted]
         self.loaded, self.prev_sched = loaded, sched
         contact_pt = feet - [0.0, 0.0, robot.TOE_RADIUS]
-        self.ground_pts = np.where(measured[..., None], contact_pt, self.ground_pts)
+        # A caught toe sits below the surface: leave it out of the ground estimate.
+        on_ground = (measured & ~self.pinned)[..., None]
+        self.ground_pts = np.where(on_ground, contact_pt, self.ground_pts)
         plane = ground.fit_plane(self.ground_pts)
-        footholds = self._footholds(state, kin, plane)
+        footholds = self._footholds(cmd, kin, plane)
         if self.substep % p.solve_every == 0:
-            self._solve(state, kin, footholds, plane, loaded)
+            self._solve(state, cmd, kin, footholds, plane, loaded)
         tau = self._torques(state, kin, loaded, sched, footholds)
         self.gait.advance(self.dt)
         self.substep += 1
@@ -214,10 +230,11 @@ class MPCController(Controller):
             "origin": origin, "feet": feet,
         }
 
-    def _cmd_world(self, state: RobotState, yaw: np.ndarray) -> np.ndarray:
-        """(n, 2) commanded planar velocity in world axes [m/s]."""
+    @staticmethod
+    def _cmd_world(cmd: np.ndarray, yaw: np.ndarray) -> np.ndarray:
+        """(n, 2) planar velocity of the body-frame command (n, 3) in world axes [m/s]."""
         c, s = np.cos(yaw), np.sin(yaw)
-        vx, vy = state.command[:, 0], state.command[:, 1]
+        vx, vy = cmd[:, 0], cmd[:, 1]
         return np.stack([c * vx - s * vy, s * vx + c * vy], -1)
 
     def _rotate_rel(self, yaw: np.ndarray) -> np.ndarray:
@@ -226,13 +243,13 @@ class MPCController(Controller):
         x, y = self._rel[:, 0], self._rel[:, 1]
         return np.stack([c * x - s * y, s * x + c * y], -1)
 
-    def _footholds(self, state: RobotState, kin: dict, plane: np.ndarray) -> np.ndarray:
+    def _footholds(self, cmd: np.ndarray, kin: dict, plane: np.ndarray) -> np.ndarray:
         """(n, 4, 3) touchdown points of the swing legs (toe centres), world [m]; z on
         the ground plane estimated from the stance feet (updated every substep)."""
         p = self.params
         t_left = self.gait.swing_time_left()  # (n, 4)
         yaw = kin["rpy"][:, 2]
-        wz = state.command[:, 2]
+        wz = cmd[:, 2]
         # Hip position at touchdown: the body keeps its velocity and turns at wz.
         yaw_td = yaw[:, None] + wz[:, None] * t_left  # (n, 4)
         c, s = np.cos(yaw_td), np.sin(yaw_td)
@@ -240,7 +257,7 @@ class MPCController(Controller):
         hip_xy = np.stack([c * rel[:, 0] - s * rel[:, 1], s * rel[:, 0] + c * rel[:, 1]], -1)
         vel_xy = kin["com_vel"][:, :2]
         rel_td = swing.raibert_foothold(
-            hip_xy, vel_xy, self._cmd_world(state, yaw), wz, self.gait.stance,
+            hip_xy, vel_xy, self._cmd_world(cmd, yaw), wz, self.gait.stance,
             p.raibert_gain, p.body_height,
         )
         xy = kin["com"][:, None, :2] + vel_xy[:, None] * t_left[..., None] + rel_td
@@ -248,15 +265,15 @@ class MPCController(Controller):
         return np.concatenate([xy, z[..., None]], -1)
 
     def _solve(
-        self, state: RobotState, kin: dict, footholds: np.ndarray, plane: np.ndarray,
-        loaded: np.ndarray,
+        self, state: RobotState, cmd: np.ndarray, kin: dict, footholds: np.ndarray,
+        plane: np.ndarray, loaded: np.ndarray,
     ) -> None:
         """Run the MPC for every robot and update ``self.forces``."""
         t0 = time.perf_counter()
         p, n, N = self.params, self.num_envs, self.params.horizon
         rpy, yaw = kin["rpy"], kin["rpy"][:, 2]
-        wz = state.command[:, 2]
-        v_cmd = self._cmd_world(state, yaw)  # (n, 2)
+        wz = cmd[:, 2]
+        v_cmd = self._cmd_world(cmd, yaw)  # (n, 2)
         com = kin["com"]
         x0 = np.concatenate([rpy, com, state.base_ang_vel, kin["com_vel"]], -1)
         # Reference x_1..x_N: body parallel to the estimated ground at the set height,
@@ -274,7 +291,7 @@ class MPCController(Controller):
         # Feet over the horizon: step 0 is the measured stance (loaded feet); a foot
         # loaded now stays put while the schedule keeps it down; any other stance foot
         # stands where its swing will put it (future touchdowns: neutral point).
-        contact = self.gait.contact(self._t)  # (n, N, 4)
+        contact = self.gait.contact(self._t) | self.hold[:, None, None]  # (n, N, 4)
         contact[:, 0] = loaded
         still = np.logical_and.accumulate(contact & loaded[:, None], axis=1)
         later_xy = xy_ref[:, :, None] + self._rotate_rel(np.broadcast_to(yaw[:, None], (n, N))) + (

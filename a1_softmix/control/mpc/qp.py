@@ -237,10 +237,14 @@ class SparseMPC:
         kinds = np.concatenate([np.full(len(r), i) for i, r in enumerate(rows)])
         return np.concatenate(rows), np.concatenate(cols), kinds
 
-    def _ax(self, Ad: np.ndarray, Bd: np.ndarray) -> np.ndarray:
-        """(n, nnz) constraint-matrix data in CSC order, from A_d (n, 12, 12), B_d (n, N, 12, 12)."""
+    def _ax(self, Ad: np.ndarray, Bd: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
+        """(n, nnz) constraint-matrix data in CSC order, from A_d (n, 12, 12), B_d (n, N, 12, 12).
+
+        ``out``: a buffer already holding the constant entries (``_ax_const``) per row;
+        only the A_d and B_k entries are written.
+        """
         n = Bd.shape[0]
-        data = np.repeat(self._ax_const[None], n, axis=0)
+        data = np.repeat(self._ax_const[None], n, axis=0) if out is None else out
         k = self.row_scale
         data[:, self._ax_a] = np.tile(-k * Ad[:, _PA[:, 0], _PA[:, 1]], self.cfg.horizon - 1)
         data[:, self._ax_b] = -k * self.unit * Bd[:, :, _PB[:, 0], _PB[:, 1]].reshape(n, -1)
@@ -276,9 +280,41 @@ class SparseMPC:
         """
         Ad, Bd = dynamics_matrices(x0[:, 2], r, self.cfg)
         n = x0.shape[0]
-        q = np.concatenate([-x_ref.reshape(n, -1) * self._L, np.zeros((n, self.nu))], axis=1)
-        l, u = self._bounds(x0, Ad, contact)
-        return {"Ax": self._ax(Ad, Bd), "q": q, "l": l, "u": u}
+        if n != self.n:  # not this batch's size: fresh arrays
+            q = np.concatenate([-x_ref.reshape(n, -1) * self._L, np.zeros((n, self.nu))], axis=1)
+            l, u = self._bounds(x0, Ad, contact)
+            return {"Ax": self._ax(Ad, Bd), "q": q, "l": l, "u": u}
+        # Preallocated buffers: constants stay, only the changing parts are written.
+        buf, nx = self._buffers(), self.nx
+        self._ax(Ad, Bd, out=buf["Ax"])
+        np.multiply(x_ref.reshape(n, -1), self._neg_L, out=buf["q"][:, :nx])
+        b = buf["l"][:, :nx].reshape(n, -1, NX)
+        b[:] = self._c_scaled
+        b[:, 0] += np.einsum("nij,nj->ni", Ad, x0) * self.row_scale
+        buf["u"][:, :nx] = buf["l"][:, :nx]
+        c = np.repeat(contact.reshape(n, -1), 5, axis=1)  # (n, N·4·5) per friction row
+        np.copyto(buf["l"][:, nx:], np.where(c, self._lf_stance, self._lf_swing))
+        np.copyto(buf["u"][:, nx:], np.where(c, self._uf_stance, self._uf_swing))
+        return buf
+
+    def _buffers(self) -> dict[str, np.ndarray]:
+        """The batch's QP data arrays (made once) and the constants ``build`` uses."""
+        if getattr(self, "_buf", None) is None:
+            n, N, rows = self.n, self.cfg.horizon, self.nx + self._friction.shape[0]
+            self._buf = {
+                "Ax": np.repeat(self._ax_const[None], n, axis=0),
+                "q": np.zeros((n, self.nx + self.nu)),
+                "l": np.zeros((n, rows)), "u": np.zeros((n, rows)),
+            }
+            self._neg_L = -self._L
+            self._c_scaled = self._c * self.row_scale
+            one = np.ones((1, 1, 4), bool)
+            (self._lf_stance, self._uf_stance) = (v[0, :5] for v in constraint_bounds(one, self.cfg, self.unit))
+            (self._lf_swing, self._uf_swing) = (v[0, :5] for v in constraint_bounds(~one, self.cfg, self.unit))
+            self._lf_stance, self._uf_stance, self._lf_swing, self._uf_swing = (
+                np.tile(v, N * 4) for v in (self._lf_stance, self._uf_stance, self._lf_swing, self._uf_swing)
+            )
+        return self._buf
 
     def solve_one(self, i: int, data: dict[str, np.ndarray]) -> tuple[np.ndarray | None, str]:
         """Solve robot ``i``'s QP with ``build``'s data.

@@ -1,0 +1,10 @@
+# @package _global_
+# Table III: velocity tracking, flat and uneven, proposed vs hybrid (the MPC: experiment=mpc).
+#   python -m a1_softmix.train -m +experiment=table3      (then a1_softmix.evaluate -m +experiment=table3)
+defaults:
+  - /task: velocity
+hydra:
+  sweeper:
+    params:
+      terrain: flat,uneven
+      controller: proposed,hybrid

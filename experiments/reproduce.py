@@ -1,0 +1,106 @@
+"""The whole paper pipeline: ``python -m experiments.reproduce scale=paper|smoke``.
+
+Stages run one after another, each as its own process using every core (Hydra's basic
+launcher runs a sweep's jobs in sequence). Every stage can be interrupted and started
+again: trainings resume from their last checkpoint and skip when finished; evaluations
+skip when their metrics.json is newer than the policy. Paper scale writes results/;
+smoke scale writes scratch/smoke/results and never touches results/.
+"""
+
+from __future__ import annotations
+
+import shutil
+import subprocess
+import sys
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+@dataclass
+class Stage:
+    name: str
+    argv: list[str]
+    cost: float  # relative expected wall time, for the ETA
+
+
+def stages(scale: str, out: Path) -> list[Stage]:
+    s = f"scale={scale}"
+    train, evaluate = ["-m", "a1_softmix.train", "-m"], ["-m", "a1_softmix.evaluate", "-m"]
+    runs = ROOT / "runs" / scale
+    return [
+        Stage("train joint-PD baseline (velocity, flat)",
+              ["-m", "a1_softmix.train", "+task=velocity", "controller=joint_pd", s], 1.0),
+        Stage("train Table III policies (velocity x flat,uneven x proposed,hybrid)",
+              [*train, "+experiment=table3", s], 4.6),
+        Stage("train Table IV policies (dash x flat x proposed,hybrid,position_only)",
+              [*train, "+experiment=table4", s], 3.0),
+        Stage("evaluate Table III policies", [*evaluate, "+experiment=table3", s], 0.15),
+        Stage("evaluate Table IV policies", [*evaluate, "+experiment=table4", s], 0.1),
+        Stage("evaluate joint-PD baseline",
+              ["-m", "a1_softmix.evaluate", "+task=velocity", "controller=joint_pd", s], 0.04),
+        Stage("evaluate the MPC (velocity x flat,uneven)", [*evaluate, "+experiment=mpc", s], 0.3),
+        Stage("evaluate the no-torque ablation", [*evaluate, "+experiment=ablation", s], 0.08),
+        Stage("figures, tables, report",
+              ["-m", "experiments.report", "--runs", str(runs), "--out", str(out)], 0.01),
+        Stage("collect policies and summaries", ["collect", str(runs), str(out)], 0.01),
+    ]
+
+
+def collect(runs: Path, out: Path) -> None:
+    """Copy what a reader needs (no logs, no checkpoints) from runs/ into out/runs/."""
+    keep = ("summary.json", "weights.csv", "policy.pt")
+    for run in sorted(runs.glob("*/seed*")):
+        dst = out / "runs" / run.parent.name / run.name
+        for name in keep:
+            if (run / name).exists():
+                dst.mkdir(parents=True, exist_ok=True)
+                shutil.copy2(run / name, dst / name)
+        if (run / ".hydra" / "config.yaml").exists():
+            dst.mkdir(parents=True, exist_ok=True)
+            shutil.copy2(run / ".hydra" / "config.yaml", dst / "config.yaml")
+        for ev in sorted((run / "eval").glob("*")):
+            for name in ("metrics.json", "episodes.csv"):
+                if (ev / name).exists():
+                    (dst / "eval" / ev.name).mkdir(parents=True, exist_ok=True)
+                    shutil.copy2(ev / name, dst / "eval" / ev.name / name)
+
+
+def _fmt(seconds: float) -> str:
+    m, s = divmod(int(seconds), 60)
+    h, m = divmod(m, 60)
+    return f"{h}:{m:02d}:{s:02d}"
+
+
+def main(argv: list[str]) -> int:
+    opts = dict(a.split("=", 1) for a in argv if "=" in a)
+    scale = opts.get("scale", "paper")
+    if scale not in ("paper", "smoke"):
+        print(f"error: scale={scale}: allowed: paper, smoke", file=sys.stderr)
+        return 2
+    out = Path(opts.get("out", ROOT / ("results" if scale == "paper" else "scratch/smoke/results")))
+    plan = stages(scale, out)
+    total = sum(st.cost for st in plan)
+    done_cost, t0 = 0.0, time.time()
+    for i, st in enumerate(plan, 1):
+        elapsed = time.time() - t0
+        eta = elapsed / done_cost * (total - done_cost) if done_cost else float("nan")
+        eta_s = _fmt(eta) if done_cost else "estimating"
+        print(f"[reproduce {i}/{len(plan)}] {st.name}  (elapsed {_fmt(elapsed)}, ETA {eta_s})", flush=True)
+        if st.argv[0] == "collect":
+            collect(Path(st.argv[1]), Path(st.argv[2]))
+        else:
+            r = subprocess.run([sys.executable, *st.argv], cwd=ROOT)
+            if r.returncode != 0:
+                print(f"[reproduce] stage failed (exit {r.returncode}): {' '.join(st.argv)}; "
+                      "fix it and run again: finished work is kept", file=sys.stderr)
+                return r.returncode
+        done_cost += st.cost
+    print(f"[reproduce] done in {_fmt(time.time() - t0)}: {out}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))
