@@ -266,3 +266,19 @@ def test_solve_times_ring_buffer():
     t = ctrl.solve_times_valid()
     assert t.shape == (4,) and np.all((t > 0) & (t < 1.0))
     assert np.isnan(ctrl.solve_times[4:]).all()
+
+
+def test_preallocated_build_matches_fresh_arrays():
+    cfg = _config()
+    rng = np.random.default_rng(1)
+    mpc = SparseMPC(2, cfg)
+    x0 = rng.normal(0, 0.2, (2, 12))
+    x_ref = rng.normal(0, 0.2, (2, N, 12))
+    r = FEET + rng.normal(0, 0.02, (2, N, 4, 3))
+    contact = rng.random((2, N, 4)) < 0.6
+    for _ in range(2):  # the second build reuses the buffers
+        buffered = {k: v.copy() for k, v in mpc.build(x0, x_ref, r, contact).items()}
+    mpc.n = -1  # any other batch size takes the fresh-array path
+    fresh = mpc.build(x0, x_ref, r, contact)
+    for k in fresh:
+        np.testing.assert_array_equal(buffered[k], fresh[k])

@@ -8,6 +8,18 @@ shortens the stance time with speed, feeds the velocity error back into the foot
 places stance feet along the predicted COM path in the horizon, models the whole
 robot's mass/COM/inertia from the URDF, and weights position height, roll/pitch and
 their rates so the body holds its height and pitch at 1.6 m/s.
+
+For uneven ground (see ``ground``): a foot carries load only once it has touched down
+(measured contact; early touchdown ends a swing, a late one keeps reaching down), so a
+robot dropped from the air does not launch itself; the ground is a plane fitted through
+the feet's last contact points, which sets the footholds' heights, the body height and
+the roll/pitch reference; swing apexes clear the higher end of each step; and a toe
+caught under the terrain (the ground pulls it down) pins the robot in place standing.
+
+Timing: ``solve_times`` is a ring buffer (``SOLVE_TIMES_LEN`` float64 slots, NaN until
+written) of the recent per-robot MPC durations [s] (that robot's share of the batched
+QP build plus its OSQP solve); ``solve_times_valid()`` returns the written slots, e.g.
+``np.median(ctrl.solve_times_valid())``.
 """
 
 from __future__ import annotations

@@ -1,0 +1,109 @@
+"""Render one robot driven by a policy (or the MPC) to a GIF, headless.
+
+    python -m experiments.render --checkpoint runs/paper/velocity_flat_proposed/seed1/policy.pt \\
+        --task velocity --terrain flat --controller proposed --out x.gif --seconds 4
+    python -m experiments.render --task velocity --terrain flat --controller mpc --out mpc.gif
+
+One robot in a RobotBatch built from the same Hydra config as training and evaluation;
+PyBullet's CPU tiny renderer at 320x240 with a camera following the trunk; one frame
+every 2nd policy step (policy step 0.02 s -> 25 fps). Deterministic policy actions.
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+import imageio
+import numpy as np
+import torch
+from hydra import compose, initialize_config_dir
+from omegaconf import OmegaConf
+
+from a1_softmix.config import CONF_DIR, batch_spec, register_configs
+from a1_softmix.control.stack import ControllerStack
+from a1_softmix.envs.batch import RobotBatch, allocate
+from a1_softmix.observations import OBS_DIM
+from a1_softmix.policy import load_policy
+from a1_softmix.sim.bullet import pb
+
+WIDTH, HEIGHT = 320, 240
+
+
+def make_cfg(task: str, terrain: str, controller: str, overrides: list[str] = ()):
+    register_configs()
+    with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
+        return compose(config_name="config",
+                       overrides=[f"+task={task}", f"terrain={terrain}", f"controller={controller}", *overrides])
+
+
+def camera_image(client: int, target, yaw: float, distance: float = 1.2, pitch: float = -20.0) -> np.ndarray:
+    """(HEIGHT, WIDTH, 3) uint8 view of ``target`` (the trunk position) from yaw/pitch [deg]."""
+    view = pb.computeViewMatrixFromYawPitchRoll(cameraTargetPosition=list(target), distance=distance, yaw=yaw,
+                                                pitch=pitch, roll=0.0, upAxisIndex=2, physicsClientId=client)
+    proj = pb.computeProjectionMatrixFOV(fov=60.0, aspect=WIDTH / HEIGHT, nearVal=0.05, farVal=20.0,
+                                         physicsClientId=client)
+    _, _, rgba, _, _ = pb.getCameraImage(WIDTH, HEIGHT, view, proj, renderer=pb.ER_TINY_RENDERER,
+                                         physicsClientId=client)
+    return np.asarray(rgba, dtype=np.uint8).reshape(HEIGHT, WIDTH, 4)[:, :, :3]
+
+
+def render(cfg, checkpoint: str | None, out: Path, seconds: float, seed: int = 0,
+           command: list[float] | None = None, every: int = 2, yaw: float = 50.0) -> int:
+    """Roll out one robot for ``seconds`` and write the GIF; returns the number of frames."""
+    spec = batch_spec(cfg, 1, seed, cfg.ablation)
+    if command is not None:  # one fixed command, as evaluate's eval.command does
+        spec.task.commands = {k: [float(v), float(v)] for k, v in zip(("vx", "vy", "wz"), command)}
+    stack = ControllerStack(spec.controller, 1, spec.sim.dt, cfg.ablation)
+    policy = None
+    if stack.action_dim > 0:
+        if not checkpoint:
+            raise SystemExit(f"controller={cfg.controller.name} needs --checkpoint (policy.pt or model_<it>.pt)")
+        actor_cfg = OmegaConf.to_container(cfg.train.actor, resolve=True)
+        policy = load_policy(checkpoint, OBS_DIM, stack.action_dim, actor_cfg)
+    buffers = allocate(spec)
+    batch = RobotBatch(spec, 0, 1, buffers)
+    world = batch.worlds[0][0]
+    client, body = world.client, world.bodies[0]
+    dt = spec.sim.dt * spec.sim.decimation
+    steps = max(1, int(round(seconds / dt)))
+    frames = []
+    try:
+        batch.reset_all()
+        for k in range(steps):
+            if policy is not None:
+                buffers["action"][:] = policy(buffers["obs"])
+            batch.step()
+            if k % every == 0:
+                pos, _ = pb.getBasePositionAndOrientation(body, physicsClientId=client)
+                frames.append(camera_image(client, pos, yaw))
+    finally:
+        batch.close()
+    out.parent.mkdir(parents=True, exist_ok=True)
+    imageio.mimsave(out, frames, format="GIF", duration=1000.0 * every * dt, loop=0)  # ms per frame
+    return len(frames)
+
+
+def main(argv: list[str] | None = None) -> None:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--checkpoint", default=None, help="policy.pt or model_<it>.pt (not for controller=mpc)")
+    ap.add_argument("--task", default="velocity", choices=("velocity", "dash"))
+    ap.add_argument("--terrain", default="flat", choices=("flat", "uneven"))
+    ap.add_argument("--controller", default="proposed")
+    ap.add_argument("--ablation", default="none", help="none | no_torque")
+    ap.add_argument("--out", type=Path, default=Path("render.gif"))
+    ap.add_argument("--seconds", type=float, default=4.0)
+    ap.add_argument("--seed", type=int, default=0, help="the robot's reset and command stream")
+    ap.add_argument("--command", type=float, nargs=3, default=None, metavar=("VX", "VY", "WZ"),
+                    help="fixed velocity command [m/s, m/s, rad/s] (default: drawn from the task's ranges)")
+    ap.add_argument("--yaw", type=float, default=50.0, help="camera yaw around the trunk [deg]")
+    ap.add_argument("--override", action="append", default=[], help="extra Hydra override (repeatable)")
+    a = ap.parse_args(argv)
+    torch.set_num_threads(1)
+    cfg = make_cfg(a.task, a.terrain, a.controller, [f"ablation={a.ablation}", *a.override])
+    n = render(cfg, a.checkpoint, a.out, a.seconds, a.seed, a.command, yaw=a.yaw)
+    print(f"wrote {a.out} ({n} frames, {WIDTH}x{HEIGHT}, 25 fps)")
+
+
+if __name__ == "__main__":
+    main()
