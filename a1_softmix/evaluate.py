@@ -11,6 +11,7 @@ traces.csv (per robot and step: weights, foot contacts, body velocity, air time)
 
 from __future__ import annotations
 
+import hashlib
 import json
 import time
 from pathlib import Path
@@ -60,6 +61,16 @@ def overrides_from_checkpoint(argv: list[str]) -> list[str]:
             extra += [f"{g}={saved[g].name}" for g in ("terrain", "controller") if g not in given]
             return [*argv, *extra]
     raise ConfigError(f"checkpoint={ckpt}: no config.yaml beside it to read the task from; add +task=velocity or +task=dash")
+
+
+def fingerprint(cfg, ckpt: Path | None) -> str:
+    """Hash of everything an evaluation's numbers depend on (config and policy file)."""
+    parts = {k: OmegaConf.to_container(cfg[k], resolve=True) for k in ("task", "terrain", "controller", "env")}
+    parts["eval"] = {k: v for k, v in OmegaConf.to_container(cfg.eval, resolve=True).items() if k != "redo"}
+    parts["ablation"] = cfg.ablation
+    if ckpt is not None:
+        parts["checkpoint"] = hashlib.sha1(ckpt.read_bytes()).hexdigest()
+    return hashlib.sha1(json.dumps(parts, sort_keys=True, default=str).encode()).hexdigest()[:16]
 
 
 def default_checkpoint(cfg) -> Path:
@@ -166,7 +177,8 @@ def main(cfg) -> dict:
         actor_cfg = OmegaConf.to_container(cfg.train.actor, resolve=True)
         policy = load_policy(ckpt, OBS_DIM, stack.action_dim, actor_cfg)
     done = out_dir / "metrics.json"
-    if done.exists() and not cfg.eval.redo and (ckpt is None or done.stat().st_mtime > ckpt.stat().st_mtime):
+    key = fingerprint(cfg, ckpt)
+    if done.exists() and not cfg.eval.redo and json.loads(done.read_text()).get("fingerprint") == key:
         print(f"already evaluated: {done} (eval.redo=true to run again)")
         return json.loads(done.read_text())
     torch.set_num_threads(1)
@@ -175,7 +187,7 @@ def main(cfg) -> dict:
         "task": cfg.task.name, "terrain": cfg.terrain.name, "controller": cfg.controller.name,
         "ablation": cfg.ablation, "checkpoint": str(ckpt) if ckpt else None,
         "eval_seed": cfg.eval.seed, "command": list(cfg.eval.command) if cfg.eval.command else None,
-        "commit": cli.git_commit(),
+        "commit": cli.git_commit(), "fingerprint": key,
     })
     (out_dir / "metrics.json").write_text(json.dumps(metrics, indent=2))
     print(json.dumps({k: metrics[k] for k in ("mean_return", "fall_rate", "vx_rmse", "mean_vx")}))

@@ -9,6 +9,7 @@ import io
 import re
 import statistics
 import sys
+import time
 from pathlib import Path
 
 from rsl_rl.runners import OnPolicyRunner
@@ -40,9 +41,27 @@ class _ProgressLogger(Logger):
 
 
 class Runner(OnPolicyRunner):
+    """Adds a progress bar and keeps the training wall time across resumes (in the
+    checkpoint's ``infos``)."""
+
     def __init__(self, env, train_cfg: dict, log_dir: str | None, device: str = "cpu"):
         super().__init__(env, train_cfg, log_dir, device)
         self.logger.__class__ = _ProgressLogger  # same state, quieter console
+        self.wall_s_before = 0.0  # training wall time of earlier sessions of this run
+        self._t0 = time.time()
+
+    @property
+    def wall_s_total(self) -> float:
+        return self.wall_s_before + time.time() - self._t0
+
+    def save(self, path: str, infos: dict | None = None) -> None:
+        super().save(path, {**(infos or {}), "wall_s_total": self.wall_s_total})
+
+    def load(self, path: str, *args, **kwargs) -> dict:
+        infos = super().load(path, *args, **kwargs) or {}
+        self.wall_s_before = float(infos.get("wall_s_total", 0.0))
+        self._t0 = time.time()
+        return infos
 
     def learn_with_bar(self, total_iterations: int) -> None:
         """Train until ``total_iterations`` iterations are done, from wherever we are."""

@@ -148,6 +148,7 @@ def summarize(cfg, run_dir: Path, runner, wall_s: float) -> dict:
         "num_envs": cfg.env.num_envs,
         "iterations": runner.current_learning_iteration + 1,
         "wall_s_this_session": round(wall_s, 1),
+        "wall_s_total": round(runner.wall_s_total, 1),  # all sessions of this run (resumes included)
         "final_mean_reward": round(statistics.mean(rew), 3) if rew else None,
         "final_mean_weights": weights,
         "cpu_count": os.cpu_count(),

@@ -414,6 +414,12 @@ def contact_vs_flight(tr: pd.DataFrame, weight: str = "w_torque") -> dict:
             total += 1
             higher += int(ww[c].mean() > ww[~c].mean())
     out["robots_contact_higher"], out["robots_compared"] = higher, total
+    feet = contact.sum(axis=1)
+    w1 = w[:, 0]
+    out["corr_feet_down"] = (float(np.corrcoef(w1, feet)[0, 1])
+                             if len(w1) > 1 and w1.std() > 0 and feet.std() > 0 else float("nan"))
+    out["mean_all_feet_up"] = float(w1[feet == 0].mean()) if (feet == 0).any() else float("nan")
+    out["mean_some_foot_down"] = float(w1[feet > 0].mean()) if (feet > 0).any() else float("nan")
     return out
 
 
@@ -580,7 +586,9 @@ def claim_contact(tr: pd.DataFrame | None) -> tuple[str, str, dict | None]:
     text = (f"mean w_tau over (step, leg) pairs: foot in contact {s['mean_contact']:.4f} "
             f"(n={s['n_contact']}), in flight {s['mean_flight']:.4f} (n={s['n_flight']}), "
             f"ratio {fmt(ratio)}; contact mean higher in {s['robots_contact_higher']} of "
-            f"{s['robots_compared']} robots. Criterion: ratio >= {CONTACT_RATIO_MIN} and a majority of robots")
+            f"{s['robots_compared']} robots (criterion: ratio >= {CONTACT_RATIO_MIN} and a majority of robots). "
+            f"Also: correlation of w_tau with the number of feet down {fmt(s['corr_feet_down'])}; mean w_tau with "
+            f"all four feet in the air {fmt(s['mean_all_feet_up'])} vs at least one down {fmt(s['mean_some_foot_down'])}")
     if not (np.isfinite(s["mean_contact"]) and np.isfinite(s["mean_flight"])):
         return "not measured", text, s
     ok = np.isfinite(ratio) and ratio >= CONTACT_RATIO_MIN and \
@@ -625,9 +633,12 @@ def runs_markdown(summaries: pd.DataFrame, metrics: pd.DataFrame) -> str:
         for r in metrics.sort_values(["task", "terrain", "controller", "seed", "tag"]).to_dict("records"):
             rows.append([run_label(r["task"], r["terrain"], r["controller"]), str(r["seed"]), r["tag"],
                          str(r.get("num_episodes", "n/a")), fmt(r.get("episode_s"), 1),
-                         str(r.get("eval_seed", "n/a")), fmt(r.get("wall_s"), 1), str(r.get("commit", "n/a"))])
-        out.append("\nEvaluations (metrics.json):\n\n" + _md(
-            ["run", "seed", "protocol", "episodes", "episode [s]", "eval seed", "wall [s]", "commit"], rows))
+                         str(r.get("eval_seed", "n/a")), fmt(r.get("mean_return"), 2), fmt(r.get("fall_rate")),
+                         fmt(r.get("mean_vx")), fmt(r.get("vx_rmse")), fmt(r.get("wall_s"), 1),
+                         str(r.get("commit", "n/a"))])
+        out.append("\nEvaluations (metrics.json; protocol none = plain, no_torque = torque path removed):\n\n" + _md(
+            ["run", "seed", "protocol", "episodes", "episode [s]", "eval seed", "mean return", "fall rate",
+             "mean vx [m/s]", "vx RMSE [m/s]", "wall [s]", "commit"], rows))
     else:
         out.append("\nNo evaluation has a metrics.json.\n")
     return "\n".join(out)
@@ -688,7 +699,8 @@ def write_readme(out: Path, runs_root: Path, summaries, metrics, t3, t4, fw, fig
         "## What was run",
         "",
         f"- Scale(s): {', '.join(scales) or 'n/a'}; seeds: {', '.join(map(str, seeds)) or 'n/a'}.",
-        f"- Commit(s): {', '.join(commits) or 'n/a'} (`-dirty`: uncommitted changes, saved in each run's git/).",
+        f"- Commit(s): {', '.join(commits) or 'n/a'}"
+        + (" (`-dirty`: uncommitted changes, saved in each run's git/)." if any("dirty" in c for c in commits) else "."),
         f"- Machine: {os.cpu_count()} CPU cores (this report's machine)"
         + (f"; the training runs recorded {', '.join(map(str, run_cpus))} cores" if run_cpus else "") + ".",
         f"- Training wall time: {wall.sum():.0f} s in all over {len(wall)} runs (the finishing session of each)."

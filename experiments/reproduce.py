@@ -16,7 +16,10 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
+import pandas as pd
+
 ROOT = Path(__file__).resolve().parent.parent
+TRACE_ROBOTS = 8
 
 
 @dataclass
@@ -66,6 +69,11 @@ def collect(runs: Path, out: Path) -> None:
                 if (ev / name).exists():
                     (dst / "eval" / ev.name).mkdir(parents=True, exist_ok=True)
                     shutil.copy2(ev / name, dst / "eval" / ev.name / name)
+            if run.parent.name.startswith("dash_") and (ev / "traces.csv").exists():
+                # figs. 5-6 read traces; keep the first TRACE_ROBOTS robots to stay small
+                tr = pd.read_csv(ev / "traces.csv")
+                tr[tr.robot < TRACE_ROBOTS].to_csv(dst / "eval" / ev.name / "traces.csv", index=False,
+                                                   float_format="%.5g")
 
 
 def _fmt(seconds: float) -> str:

@@ -192,10 +192,11 @@ class ControllerStack:
         return np.clip(tau, -self.tau_limits, self.tau_limits)
 
     def weights(self) -> dict[str, np.ndarray]:
-        """Member name -> (n,) mean weight over joints (the figures' w_pos, w_tau)."""
+        """Member name -> (n,) mean weight over joints (the figures' w_pos, w_tau), for
+        groups whose weights are learned (mix: soft, two or more members)."""
         out = {}
         for g in self._groups():
-            if g.k > 1:
+            if g.k > 1 and g.mix == "soft":
                 for i, name in enumerate(g.names):
                     out[name] = g.weights[:, i].mean(axis=1)
         return out

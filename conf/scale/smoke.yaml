@@ -7,6 +7,7 @@ train:
   max_iterations: 4
   num_steps_per_env: 16
   save_interval: 2
+  weights_every_steps: 4   # smoke runs have only 64 env steps
 eval:
   num_envs: 8
   episode_s: 2.0     # evaluation episodes of 2 s instead of 20 s

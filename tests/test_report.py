@@ -1,0 +1,188 @@
+"""experiments.report on hand-made run directories, and experiments.render on an untrained policy."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from experiments import report as R
+
+PNG = b"\x89PNG\r\n\x1a\n"
+LEGS = ("FR", "FL", "RR", "RL")
+
+
+def _metrics(**kw) -> dict:
+    base = {"mean_return": 0.0, "return_std": 1.0, "fall_rate": 0.0, "vx_rmse": 0.5, "vy_rmse": 0.1,
+            "wz_rmse": 0.1, "mean_vx": 0.5, "mean_air_time": 0.1, "num_episodes": 2, "episode_s": 20.0,
+            "ablation": "none", "checkpoint": None, "eval_seed": 12345, "command": None, "commit": "abc"}
+    base.update(kw)
+    return base
+
+
+def _write_eval(run: Path, tag: str, metrics: dict, traces: pd.DataFrame | None = None) -> None:
+    d = run / "eval" / tag
+    d.mkdir(parents=True)
+    (d / "metrics.json").write_text(json.dumps(metrics))
+    pd.DataFrame({"robot": [0], "cmd_vx": [1.0], "cmd_vy": [0.0], "cmd_wz": [0.0], "return": [1.0],
+                  "length_s": [20.0], "fell": [False], "mean_vx": [0.5], "vx_rmse": [0.1]}
+                 ).to_csv(d / "episodes.csv", index=False)
+    if traces is not None:
+        traces.to_csv(d / "traces.csv", index=False)
+
+
+def _write_training(run: Path, w_pos: float, w_tau: float | None, seed: int = 1) -> None:
+    run.mkdir(parents=True, exist_ok=True)
+    steps = np.arange(0, 1000, 100)
+    cols = {"env_step": steps, "joint_position": np.full(10, w_pos), "ik": np.full(10, 1 - w_pos)}
+    if w_tau is not None:
+        cols.update(torque=np.linspace(0.5, w_tau, 10), pd=1 - np.linspace(0.5, w_tau, 10))
+    pd.DataFrame(cols).to_csv(run / "weights.csv", index=False)
+    (run / "summary.json").write_text(json.dumps({
+        "command": "python -m a1_softmix.train ...", "scale": "paper", "seed": seed, "commit": "abc",
+        "num_envs": 256, "iterations": 2000, "wall_s_this_session": 100.0, "final_mean_reward": 1.0,
+        "final_mean_weights": {}}))
+
+
+def _dash_traces(torque: bool, n_robots: int = 2, steps: int = 300) -> pd.DataFrame:
+    """A bound: front pair down, all feet in the air, rear pair down (0.1 s each);
+    w_torque 0.6 while a foot is down, 0.2 in the flight phase (0 without torque)."""
+    rows = []
+    for r in range(n_robots):
+        for k in range(steps):
+            phase = (k // 5) % 3
+            c = {"FR": phase == 0, "FL": phase == 0, "RR": phase == 2, "RL": phase == 2}
+            w = (0.2 if phase == 1 else 0.6) if torque else 0.0
+            rows.append({"robot": r, "step": k, "t_s": round((k + 1) * 0.02, 4), "w_joint_position": 0.7,
+                         "w_ik": 0.3, "w_torque": w, "w_pd": 1 - w,
+                         **{f"contact_{leg}": int(c[leg]) for leg in LEGS},
+                         "vx": (1.0 if torque else 0.6) + 0.1 * np.sin(k / 5 + r), "vy": 0.0, "vz": 0.0, "wz": 0.0})
+    return pd.DataFrame(rows)
+
+
+@pytest.fixture
+def runs(tmp_path) -> Path:
+    root = tmp_path / "runs"
+    # velocity flat: all three; velocity uneven: proposed only
+    _write_training(root / "velocity_flat_proposed" / "seed1", 0.5, 0.02)
+    _write_eval(root / "velocity_flat_proposed" / "seed1", "none",
+                _metrics(mean_return=40.0, fall_rate=0.25, vx_rmse=0.3, mean_w_torque=0.03))
+    _write_training(root / "velocity_flat_hybrid" / "seed1", 0.5, None)
+    _write_eval(root / "velocity_flat_hybrid" / "seed1", "none", _metrics(mean_return=20.0, fall_rate=0.5))
+    _write_eval(root / "velocity_flat_mpc" / "seed1", "none", _metrics(mean_return=50.0, vx_rmse=0.1))
+    _write_training(root / "velocity_uneven_proposed" / "seed1", 0.5, 0.05)
+    _write_eval(root / "velocity_uneven_proposed" / "seed1", "none", _metrics(mean_return=30.0))
+    # dash: proposed with two seeds (returns 60 and 80), hybrid, ablation of seed 1
+    for seed, ret in ((1, 60.0), (2, 80.0)):
+        run = root / "dash_flat_proposed" / f"seed{seed}"
+        _write_training(run, 0.8, 0.4, seed)
+        _write_eval(run, "none", _metrics(mean_return=ret, mean_vx=1.0, mean_air_time=0.2),
+                    _dash_traces(True) if seed == 1 else None)
+    _write_eval(root / "dash_flat_proposed" / "seed1", "no_torque",
+                _metrics(mean_return=30.0, mean_vx=0.6, mean_air_time=0.15, ablation="no_torque"),
+                _dash_traces(False))
+    _write_eval(root / "dash_flat_hybrid" / "seed1", "none", _metrics(mean_return=35.0, mean_vx=0.4))
+    (root / "notes").mkdir()  # not a run directory: ignored
+    return root
+
+
+def test_table3_numbers_ratios_and_not_run(runs):
+    t3 = R.make_table3(R.load_metrics(runs))
+    f, u = t3.loc["flat"], t3.loc["uneven"]
+    assert f["proposed_return"] == pytest.approx(40.0)
+    assert f["proposed_return_paper"] == 55.53 and f["hybrid_return_paper"] == 39.58 and f["mpc_return_paper"] == 64.36
+    assert u["proposed_return_paper"] == 44.51 and u["hybrid_return_paper"] == 24.13 and u["mpc_return_paper"] == 62.63
+    assert f["proposed_over_mpc"] == pytest.approx(40 / 50)
+    assert f["hybrid_over_proposed"] == pytest.approx(20 / 40)
+    assert f["proposed_over_mpc_paper"] == pytest.approx(55.53 / 64.36)
+    assert f["hybrid_over_proposed_paper"] == pytest.approx(39.58 / 55.53)
+    assert f["proposed_fall_rate"] == pytest.approx(0.25) and f["mpc_vx_rmse"] == pytest.approx(0.1)
+    assert u["proposed_return"] == pytest.approx(30.0)
+    for col in ("hybrid_return", "mpc_return", "mpc_fall_rate", "proposed_over_mpc", "hybrid_over_proposed"):
+        assert u[col] == R.NOT_RUN
+    assert u["proposed_over_mpc_paper"] == pytest.approx(44.51 / 62.63)
+
+
+def test_table4_mean_over_seeds_and_ratio(runs):
+    t4 = R.make_table4(R.load_metrics(runs))
+    r = t4.loc["flat"]
+    assert r["proposed_return"] == pytest.approx(70.0) and r["proposed_seeds"] == 2
+    assert r["proposed_return_paper"] == 80.9 and r["hybrid_return_paper"] == 35.65
+    assert r["proposed_over_hybrid"] == pytest.approx(70 / 35)
+    assert r["proposed_over_hybrid_paper"] == pytest.approx(80.9 / 35.65)
+    assert "position_only_return" not in t4  # not run: no column
+    assert "| 70.00 / 80.90 |" in R.table4_markdown(t4)
+
+
+def test_contact_vs_flight_hand_made():
+    tr = pd.DataFrame({
+        "robot": [0, 0, 0, 0], "step": [0, 1, 2, 3], "t_s": [0.02, 0.04, 0.06, 0.08],
+        "w_torque": [0.8, 0.2, 0.8, 0.2],
+        "contact_FR": [1, 0, 1, 0], "contact_FL": [1, 1, 0, 0],
+        "contact_RR": [0, 0, 0, 0], "contact_RL": [1, 1, 1, 1],
+    })
+    s = R.contact_vs_flight(tr)
+    # contact pairs: 0.8 x3, 0.2 x2, 0.8 x2, 0.2 x1 -> 4.6 / 8; flight: 0.8, 0.2 x2, 0.8 x2, 0.2 x3 -> 3.4 / 8
+    assert s["mean_contact"] == pytest.approx(4.6 / 8)
+    assert s["mean_flight"] == pytest.approx(3.4 / 8)
+    assert (s["n_contact"], s["n_flight"]) == (8, 8)
+    assert (s["robots_contact_higher"], s["robots_compared"]) == (1, 1)
+    verdict, text, _ = R.claim_contact(tr)
+    assert verdict == "supported" and "0.5750" in text and "0.4250" in text
+    air = R.air_times_from_traces(tr)  # FR: one 1-step flight ending in touchdown; the others none
+    assert list(air["leg"]) == ["FR"] and air["air_s"].iloc[0] == pytest.approx(0.02)
+
+
+def test_build_writes_tables_figures_readme(runs, tmp_path):
+    out = tmp_path / "results"
+    res = R.build(runs, out)
+    for name in ("fig3_w_pos.png", "fig4_w_tau.png", "fig5_dash_torque_weight_contacts.png",
+                 "fig6_no_torque_ablation.png"):
+        assert (out / name).read_bytes()[:8] == PNG, name
+        assert res["figures"][name][0]
+    csv3 = (out / "table3.csv").read_text()
+    assert "not run" in csv3 and "55.53" in csv3
+    assert pd.read_csv(out / "table4.csv", index_col=0).loc["flat", "proposed_return_paper"] == 80.9
+    verdicts = {num: v for num, _, v, _ in res["claims"]}
+    assert verdicts[1] == "supported (only where measured)"  # uneven has no MPC and no hybrid
+    assert verdicts[2] == "supported (only where measured)"  # 40 > 20, 70 > 35; uneven hybrid not run
+    assert verdicts[3] == "supported"  # velocity final w_tau 0.02 / 0.05, dash 0.4
+    assert verdicts[4] == "supported"  # contact 0.6 vs flight (4 x 0.6 + 4 x 0.2) / 8
+    assert res["contact"]["mean_contact"] == pytest.approx(0.6)
+    assert res["contact"]["mean_flight"] == pytest.approx(0.4)
+    assert verdicts[5] == "supported"  # vx 1.0 -> 0.6, air 0.2 -> 0.15
+    readme = (out / "README.md").read_text()
+    assert "![" in readme and "fig6_no_torque_ablation.png" in readme
+    assert "| flat | 40.00 / 55.53 | 20.00 / 39.58 | 50.00 / 64.36 |" in readme
+    assert "1.000 -> 0.600 m/s" in readme
+
+
+def test_missing_runs_do_not_crash(tmp_path):
+    out = tmp_path / "results"
+    res = R.build(tmp_path / "nothing_here", out)
+    assert not any(ok for ok, _ in res["figures"].values())
+    assert not list(out.glob("*.png"))
+    t3 = pd.read_csv(out / "table3.csv", index_col=0)
+    assert (t3["proposed_return"] == "not run").all() and (t3["mpc_return"] == "not run").all()
+    assert all(v == "not measured" for _, _, v, _ in res["claims"])
+    assert "not run" in (out / "README.md").read_text()
+
+
+def test_render_writes_gif(tmp_path):
+    torch = pytest.importorskip("torch")
+    import imageio.v3 as iio
+
+    from experiments import render
+
+    policy = torch.jit.script(torch.nn.Linear(84, 12))
+    ckpt = tmp_path / "policy.pt"
+    policy.save(str(ckpt))
+    gif = tmp_path / "x.gif"
+    render.main(["--checkpoint", str(ckpt), "--task", "velocity", "--terrain", "flat",
+                 "--controller", "joint_pd", "--out", str(gif), "--seconds", "0.2"])
+    frames = iio.imread(gif)
+    assert frames.shape == (5, render.HEIGHT, render.WIDTH, 3)  # 10 policy steps, every 2nd
+    assert frames.std() > 0  # not a blank image
