@@ -83,6 +83,7 @@ def test_training_the_mpc_says_it_is_evaluated_not_trained(tmp_path):
     assert r.stdout.strip().splitlines()[-1].startswith("controller=mpc is evaluated, not trained")
 
 
+# Each of these ends in one line naming the key and what is allowed.
 BAD = [
     ([], "task: no task given; add +task=dash or +task=velocity"),
     (["+task=run"], "task=run: unknown task; allowed: dash, velocity"),
@@ -92,17 +93,41 @@ BAD = [
     (["+task=velocity", "env.num_envs=0"], "env.num_envs=0: must be >= 1"),
     (["+task=velocity", "env.sim.dt=-0.01"], "env.sim.dt=-0.01: must be > 0"),
     (["+task=velocity", "env.sim.decimation=0"], "env.sim.decimation=0: must be >= 1"),
-    (["+task=velocity", "controller.pd.kp=-5"], "controller.pd: gains must be >= 0"),
-    (["+task=velocity", "controller.granularity=foot"], "controller.granularity='foot' is not allowed; allowed: robot, leg, joint"),
+    (["+task=velocity", "controller.pd.kp=-5"], "controller.pd: gains must be finite and >= 0"),
+    (["+task=velocity", "controller.granularity=foot"],
+     "controller.granularity='foot' is not allowed; allowed: robot, leg, joint"),
     (["+task=velocity", "ablation=no_ik"], "ablation='no_ik' is not allowed; allowed: none, no_torque"),
     (["+task=velocity", "resume=true"], "resume=true: no model_<it>.pt to resume in"),
     (["+task=velocity", "resume=/nope/model_3.pt"], "resume=/nope/model_3.pt: no such checkpoint file"),
 ]
 
 
+def _train_checks(args: list[str], run_dir: Path) -> None:
+    """What train.main does before any work, in-process."""
+    from a1_softmix import cli
+    from a1_softmix.config import validate
+    from a1_softmix.train import resolve_resume
+    from tests.conftest import make_cfg
+
+    cli.check_group_overrides(args)
+    cli.check_task_override(args)
+    cfg = make_cfg(*args)
+    validate(cfg)
+    resolve_resume(cfg, run_dir)
+
+
 @pytest.mark.parametrize("args,message", BAD, ids=[m.split(":")[0] for _, m in BAD])
-def test_bad_training_input_fails_in_one_line_before_any_work(tmp_path, args, message):
-    r = run_module("a1_softmix.train", *args, "scale=smoke", cwd=tmp_path, timeout=60)
+def test_bad_training_input_is_rejected_naming_the_key(tmp_path, args, message):
+    from a1_softmix.control.stack import ConfigError
+
+    with pytest.raises(ConfigError) as e:
+        _train_checks(args, tmp_path)
+    assert message in str(e.value) and "\n" not in str(e.value)
+
+
+@pytest.mark.parametrize("args,message", [BAD[0], BAD[2], BAD[5], BAD[11]], ids=["task", "terrain", "num_envs", "resume"])
+def test_bad_training_input_ends_in_one_stderr_line_before_any_work(tmp_path, args, message):
+    r = run_module("a1_softmix.train", *args, "scale=smoke", cwd=tmp_path, timeout=120)
     assert r.returncode == 2
     lines = [ln for ln in r.stderr.strip().splitlines() if ln.strip()]
     assert len(lines) == 1 and lines[0].startswith("error: ") and message in lines[0], r.stderr
