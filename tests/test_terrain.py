@@ -50,7 +50,7 @@ def _grid_xy(n: int, grid: float) -> tuple[np.ndarray, np.ndarray]:
 
 
 def test_heightfield_heights_match_pybullet_at_grid_points(client):
-    cfg = TerrainConfig(uneven=True, margin=1.0)
+    cfg = TerrainConfig(uneven=True, margin=1.0, clip_to_plane=False)
     bodies = terrain.build_ground(client, cfg, half_extent=1.0)
     h = terrain.heightfield_heights(cfg, 1.0 + cfg.margin)
     n = h.shape[0]
@@ -93,7 +93,7 @@ def test_uneven_ground_with_plane_is_the_upper_of_heightfield_and_z0(client):
 
 def test_default_margin_heightfield_mapping_holds_on_a_large_grid(client):
     """The training-size field (margin 35 m): spot-check 2000 random grid points."""
-    cfg = TerrainConfig(uneven=True)
+    cfg = TerrainConfig(uneven=True, clip_to_plane=False)
     bodies = terrain.build_ground(client, cfg, half_extent=2.25)
     h = terrain.heightfield_heights(cfg, 2.25 + cfg.margin)
     pb.removeBody(bodies[0], physicsClientId=client)
@@ -159,3 +159,15 @@ def test_two_robots_at_the_same_spot_do_not_collide_but_stand_on_the_ground():
         np.testing.assert_allclose(fz[:, :, 2].sum(axis=1), 122.2, rtol=0.05)
     finally:
         w.close()
+
+
+def test_clipped_heightfield_never_dips_below_the_plane(client):
+    cfg = TerrainConfig(uneven=True, margin=1.0)
+    bodies = terrain.build_ground(client, cfg, half_extent=1.0)
+    raw = terrain.heightfield_heights(cfg, 1.0 + cfg.margin)
+    pb.removeBody(bodies[0], physicsClientId=client)  # look at the heightfield alone
+    _make_ray_visible(client, bodies[1:])
+    x, y = _grid_xy(raw.shape[0], cfg.grid)
+    z = _ray_heights(client, x, y)
+    assert (raw < 0).mean() > 0.4  # half the paper's heights lie below z = 0 ...
+    np.testing.assert_allclose(z, np.maximum(raw, 0.0), atol=1e-6)  # ... and are raised to it

@@ -96,7 +96,8 @@ class RobotBatch:
         self.q_hist = np.zeros((self.n, observations.HISTORY, robot.NUM_JOINTS))
         self.ep_sums = np.zeros((self.n, len(self.task.terms)))
         self.tau_sq = np.zeros(self.n)
-        self.spawn_z = robot.STANDING_HEIGHT + (spec.terrain.height_range if spec.terrain.uneven else 0.0)
+        # On uneven ground start above the highest bump (+2 cm for the joint noise).
+        self.spawn_z = robot.STANDING_HEIGHT + (spec.terrain.height_range + 0.02 if spec.terrain.uneven else 0.0)
 
     # --- episode bookkeeping --------------------------------------------------------
     def reset_all(self) -> None:

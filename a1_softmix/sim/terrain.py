@@ -27,6 +27,11 @@ class TerrainConfig:
     grid: float = 0.2  # heightfield cell size [m]
     margin: float = 35.0  # heightfield extends this far beyond the spawn grid [m]
     seed: int = 0  # terrain seed (fixed: the same ground for training and evaluation)
+    # Heightfield values below the z = 0 plane are raised to 0. The paper's surface is
+    # max(mesh, plane); built literally, toes slip between the plane and the mesh's
+    # underside and are held down by it (seen with the MPC: 6 of 64 robots caught).
+    # Clipping keeps the same surface at every grid point and leaves no gap.
+    clip_to_plane: bool = True
 
 
 def heightfield_heights(cfg: TerrainConfig, half_extent: float) -> np.ndarray:
@@ -38,6 +43,12 @@ def heightfield_heights(cfg: TerrainConfig, half_extent: float) -> np.ndarray:
     n = 2 * int(np.ceil(half_extent / cfg.grid)) + 1
     rng = np.random.default_rng(cfg.seed)
     return rng.uniform(-cfg.height_range, cfg.height_range, size=(n, n))
+
+
+def surface_heights(cfg: TerrainConfig, half_extent: float) -> np.ndarray:
+    """The heightfield as built: ``heightfield_heights``, raised to the plane if clipped."""
+    h = heightfield_heights(cfg, half_extent)
+    return np.maximum(h, 0.0) if cfg.clip_to_plane else h
 
 
 def _ground_part(client: int, body: int, cfg: TerrainConfig) -> None:
@@ -59,7 +70,7 @@ def build_ground(client: int, cfg: TerrainConfig, half_extent: float) -> list[in
     _ground_part(client, plane, cfg)
     bodies = [plane]
     if cfg.uneven:
-        h = heightfield_heights(cfg, half_extent + cfg.margin)
+        h = surface_heights(cfg, half_extent + cfg.margin)
         rows, cols = h.shape
         shape = pb.createCollisionShape(
             pb.GEOM_HEIGHTFIELD,

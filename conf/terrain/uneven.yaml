@@ -9,3 +9,4 @@ height_range: 0.05
 grid: 0.2
 margin: 35.0
 seed: 0
+clip_to_plane: true  # heights below the plane raised to it (see sim/terrain.py)
