@@ -143,3 +143,35 @@ def test_evaluate_with_a_missing_or_broken_checkpoint_fails_in_one_line(tmp_path
         assert r.returncode == 2
         lines = r.stderr.strip().splitlines()
         assert len(lines) == 1 and f"checkpoint={ckpt}" in lines[0] and msg in lines[0], r.stderr
+
+
+def test_ctrl_c_saves_a_checkpoint_and_leaves_no_worker_behind(tmp_path):
+    import os
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    import psutil
+
+    from tests.conftest import ROOT
+
+    env = dict(os.environ, PYTHONPATH=str(ROOT), OMP_NUM_THREADS="1")
+    p = subprocess.Popen([sys.executable, "-m", "a1_softmix.train", "+task=velocity", "controller=joint_pd",
+                          *SMOKE, "env.num_workers=2", "train.max_iterations=500", "train.save_interval=1000"],
+                         cwd=tmp_path, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    run = _run_dir(tmp_path, "velocity_flat_joint_pd")
+    deadline = time.time() + 240
+    while not (run / "model_0.pt").exists() and time.time() < deadline:  # the first save: iteration 0
+        time.sleep(0.5)
+    children = psutil.Process(p.pid).children(recursive=True)
+    assert len([c for c in children if "python" in c.name()]) >= 2  # the two workers
+    time.sleep(2)
+    p.send_signal(signal.SIGINT)
+    out, err = p.communicate(timeout=60)
+    assert p.returncode == 130, err[-2000:]
+    assert "interrupted: saved" in out
+    saved = Path(out.split("interrupted: saved ")[1].split(";")[0])
+    assert saved.parent == run and saved.exists()
+    time.sleep(0.5)
+    assert [c.pid for c in children if c.is_running() and c.status() != psutil.STATUS_ZOMBIE] == []
