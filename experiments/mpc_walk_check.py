@@ -74,7 +74,7 @@ def run(args) -> None:
         hist.append(dict(
             z=st.base_pos[:, 2] - g, rp=rpy[:, :2].copy(), sched=ctrl.gait.contact().copy(),
             meas=st.foot_contact.copy(), feet_z=feet[..., 2].copy(),
-            fb=ctrl.fallbacks,
+            fb=ctrl.fallbacks, landing=ctrl.landing.copy(), loaded=ctrl.loaded.copy(),
         ))
         v = rotate_inverse(st.base_quat, st.base_lin_vel)[:, 0]
         vx.append(np.where(alive, v, np.nan))

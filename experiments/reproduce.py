@@ -49,6 +49,8 @@ def stages(scale: str, out: Path) -> list[Stage]:
         Stage("figures, tables, report",
               ["-m", "experiments.report", "--runs", str(runs), "--out", str(out)], 0.01),
         Stage("collect policies and summaries", ["collect", str(runs), str(out)], 0.01),
+        Stage("GIFs of every policy", ["gifs", str(runs), str(out / "gifs"), "4.0" if scale == "paper" else "0.4"],
+              0.02),
     ]
 
 
@@ -76,6 +78,28 @@ def collect(runs: Path, out: Path) -> None:
                                                    float_format="%.5g")
 
 
+def render_all(runs: Path, out: Path, seconds: float) -> None:
+    """One GIF per trained policy and per MPC run; skips GIFs newer than their policy."""
+    jobs = []
+    for run in sorted(runs.glob("*_*_*/seed1")):
+        task, terrain, controller = run.parent.name.split("_", 2)
+        policy = run / "policy.pt"
+        if policy.exists():
+            jobs.append((run.parent.name, ["--checkpoint", str(policy)], policy.stat().st_mtime))
+        elif controller == "mpc" and (run / "eval").exists():
+            jobs.append((run.parent.name, [], 0.0))
+    for name, extra, mtime in jobs:
+        task, terrain, controller = name.split("_", 2)
+        gif = out / f"{name}.gif"
+        if gif.exists() and gif.stat().st_mtime > mtime:
+            continue
+        argv = [sys.executable, "-m", "experiments.render", "--task", task, "--terrain", terrain,
+                "--controller", controller, "--out", str(gif), "--seconds", str(seconds), *extra]
+        if task == "velocity":
+            argv += ["--command", "1.0", "0.0", "0.0"]
+        subprocess.run(argv, cwd=ROOT, check=True)
+
+
 def _fmt(seconds: float) -> str:
     m, s = divmod(int(seconds), 60)
     h, m = divmod(m, 60)
@@ -99,6 +123,8 @@ def main(argv: list[str]) -> int:
         print(f"[reproduce {i}/{len(plan)}] {st.name}  (elapsed {_fmt(elapsed)}, ETA {eta_s})", flush=True)
         if st.argv[0] == "collect":
             collect(Path(st.argv[1]), Path(st.argv[2]))
+        elif st.argv[0] == "gifs":
+            render_all(Path(st.argv[1]), Path(st.argv[2]), float(st.argv[3]))
         else:
             r = subprocess.run([sys.executable, *st.argv], cwd=ROOT)
             if r.returncode != 0:

@@ -38,7 +38,7 @@ members:
     early_touchdown: 0.5     # swing progress after which foot contact ends the swing
     reach_speed: 0.5         # late touchdown: toe target sinks this fast [m/s]
     reach_depth: 0.08        # ... down to this far below the foothold [m]
-    caught_force: 10.0       # downward ground force that marks a toe caught under the terrain [N]
+    land_settle: 0.1         # after a reset: stand this long on all four feet [s]
     raibert_gain: 0.1        # foothold velocity feedback [s]
     swing_kp: [60.0, 60.0, 60.0]   # [N m/rad]
     swing_kd: [0.8, 0.8, 0.6]      # [N m s/rad]

@@ -13,8 +13,8 @@ For uneven ground (see ``ground``): a foot carries load only once it has touched
 (measured contact; early touchdown ends a swing, a late one keeps reaching down), so a
 robot dropped from the air does not launch itself; the ground is a plane fitted through
 the feet's last contact points, which sets the footholds' heights, the body height and
-the roll/pitch reference; swing apexes clear the higher end of each step; and a toe
-caught under the terrain (the ground pulls it down) pins the robot in place standing.
+the roll/pitch reference; swing apexes clear the higher end of each step. A robot
+spawned above the ground lands on all four feet, standing, before it starts to trot.
 
 Timing: ``solve_times`` is a ring buffer (``SOLVE_TIMES_LEN`` float64 slots, NaN until
 written) of the recent per-robot MPC durations [s] (that robot's share of the batched
@@ -108,7 +108,7 @@ class MPCController(Controller):
         early_touchdown: float = 0.5  # swing progress after which contact ends the swing
         reach_speed: float = 0.5  # late touchdown: the toe target sinks this fast [m/s]
         reach_depth: float = 0.08  # ... down to this far below the foothold [m]
-        caught_force: float = 10.0  # downward ground force that marks a caught toe [N]
+        land_settle: float = 0.1  # after a reset: stand this long on all four feet [s]
         raibert_gain: float = 0.1  # foothold velocity feedback [s]
         swing_kp: list = field(default_factory=lambda: [60.0, 60.0, 60.0])  # [N·m/rad]
         swing_kd: list = field(default_factory=lambda: [0.8, 0.8, 0.6])  # [N·m·s/rad]
@@ -146,8 +146,9 @@ class MPCController(Controller):
         self.liftoff = np.zeros((n, 4, 3))  # toe position at lift-off, world [m]
         self.ground_pts = np.zeros((n, 4, 3))  # each foot's last contact point, world [m]
         self.loaded = np.zeros((n, 4), bool)  # feet carrying load (see ground.stance_state)
-        self.pinned = np.zeros((n, 4), bool)  # toes caught under the terrain
-        self.hold = np.zeros(n, bool)  # robots standing still while a toe is caught
+        self.landing = np.ones(n, bool)  # standing on all feet after a reset, not trotting
+        self.land_time = np.zeros(n)  # time spent with all four feet loaded [s]
+        self.since_reset = np.zeros(n)  # [s]
         self.prev_sched = np.ones((n, 4), bool)  # scheduled stance at the previous substep
         self.substep = 0
         self.fallbacks = 0
@@ -173,8 +174,9 @@ class MPCController(Controller):
         self.ground_pts[ids] = kin["feet"][ids]
         self.ground_pts[ids, :, 2] = kin["feet"][ids, :, 2].min(-1, keepdims=True) - robot.TOE_RADIUS
         self.loaded[ids] = False
-        self.pinned[ids] = False
-        self.hold[ids] = False
+        self.landing[ids] = True
+        self.land_time[ids] = 0.0
+        self.since_reset[ids] = 0.0
         self.prev_sched[ids] = True
         self.forces[ids] = 0.0
         self.forces[ids, :, 2] = self.mass * robot.GRAVITY / 4
@@ -188,34 +190,28 @@ class MPCController(Controller):
         kin = self._kinematics(state)
         feet = kin["feet"]
         measured = state.foot_contact
-        # A toe the ground pulls down is caught under the terrain (in PyBullet: under the
-        # heightfield's sheet where it meets the plane, e.g. spawned inside it). It
-        # cannot lift, so it stays a stance foot and the robot holds still on all four
-        # feet (walking on drags it over) until the toe comes free.
-        caught = state.foot_force[..., 2] < -p.caught_force
-        # Pinned while the toe stays on the ground. Releasing it after a timer instead
-        # (the robot retries walking) measured more falls: 11 of 64 robots against 6.
-        self.pinned = caught | (self.pinned & measured)
-        self.hold = self.pinned.any(axis=1)
-        sched = self.gait.contact() | self.hold[:, None]  # (n, 4)
+        # Landing after a reset (spawned up to 9 cm above the bumps): all four feet are
+        # stance feet and the command is zero until they have all carried load for
+        # land_settle; trotting straight away landed some robots on two feet and fell.
+        sched = self.gait.contact() | self.landing[:, None]  # (n, 4)
         prog = self.gait.swing_progress()
         loaded = ground.stance_state(sched, self.loaded, measured, prog, p.early_touchdown)
-        loaded |= self.pinned
-        cmd = np.where(self.hold[:, None], 0.0, state.command)  # (n, 3) tracked command
+        self.land_time = np.where(loaded.all(axis=1), self.land_time + self.dt, 0.0)
+        self.landing &= self.land_time < p.land_settle
+        cmd = np.where(self.landing[:, None], 0.0, state.command)  # (n, 3) tracked command
         # Lift-off: a foot stops carrying load, or its swing starts without it ever loading.
         lifted = ~loaded & (self.loaded | (self.prev_sched & ~sched))
         self.liftoff[lifted] = feet[lifted]
         self.loaded, self.prev_sched = loaded, sched
         contact_pt = feet - [0.0, 0.0, robot.TOE_RADIUS]
-        # A caught toe sits below the surface: leave it out of the ground estimate.
-        on_ground = (measured & ~self.pinned)[..., None]
-        self.ground_pts = np.where(on_ground, contact_pt, self.ground_pts)
+        self.ground_pts = np.where(measured[..., None], contact_pt, self.ground_pts)
         plane = ground.fit_plane(self.ground_pts)
         footholds = self._footholds(cmd, kin, plane)
         if self.substep % p.solve_every == 0:
             self._solve(state, cmd, kin, footholds, plane, loaded)
         tau = self._torques(state, kin, loaded, sched, footholds)
-        self.gait.advance(self.dt)
+        self.gait.advance(self.dt, ~self.landing)
+        self.since_reset += self.dt
         self.substep += 1
         return tau
 
@@ -305,7 +301,7 @@ class MPCController(Controller):
         # Feet over the horizon: step 0 is the measured stance (loaded feet); a foot
         # loaded now stays put while the schedule keeps it down; any other stance foot
         # stands where its swing will put it (future touchdowns: neutral point).
-        contact = self.gait.contact(self._t) | self.hold[:, None, None]  # (n, N, 4)
+        contact = self.gait.contact(self._t) | self.landing[:, None, None]  # (n, N, 4)
         contact[:, 0] = loaded
         still = np.logical_and.accumulate(contact & loaded[:, None], axis=1)
         later_xy = xy_ref[:, :, None] + self._rotate_rel(np.broadcast_to(yaw[:, None], (n, N))) + (
@@ -359,7 +355,9 @@ class MPCController(Controller):
         vel = dpos / p.swing_time  # world [m/s]
         # Late touchdown (stance scheduled, no contact yet): keep reaching down.
         late = sched & ~loaded
-        reach = np.minimum(p.reach_speed * self.gait.stance_elapsed(), p.reach_depth)
+        # (Landing: the gait is frozen, so time the reach from the reset.)
+        elapsed = np.where(self.landing[:, None], self.since_reset[:, None], self.gait.stance_elapsed())
+        reach = np.minimum(p.reach_speed * elapsed, p.reach_depth)
         pos = np.where(late[..., None], footholds - reach[..., None] * _Z, pos)
         vel = np.where(late[..., None], -p.reach_speed * _Z, vel)
         origin = kin["origin"]

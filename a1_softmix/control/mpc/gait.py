@@ -66,10 +66,12 @@ class TrotGait:
         """Adapt the stance time to the commanded planar speed (n,) [m/s]."""
         self.stance = stance_time(speed, self.stance_max, self.stance_min, self.stance_slope)
 
-    def advance(self, dt: float) -> None:
-        """Move every robot's phase on by ``dt`` [s] (the phase, not the time, is
-        integrated, so a changing period never makes a leg jump)."""
-        self.phase = np.mod(self.phase + dt / self.period, 1.0)
+    def advance(self, dt: float, moving: np.ndarray | None = None) -> None:
+        """Move the phase on by ``dt`` [s] for the robots where ``moving`` (n,) bool is
+        set (all if None); the phase, not the time, is integrated, so a changing period
+        never makes a leg jump."""
+        step = dt / self.period if moving is None else np.where(moving, dt / self.period, 0.0)
+        self.phase = np.mod(self.phase + step, 1.0)
 
     def contact(self, lookahead: np.ndarray | float = 0.0) -> np.ndarray:
         """Scheduled contact ``lookahead`` seconds ahead.
