@@ -30,17 +30,28 @@ from a1_softmix.sim.world import spacing_extent
 CONF = Path(__file__).resolve().parents[1] / "conf"
 
 
+_SURFACE: dict = {}
+
+
 def ground_height(cfg, spec, xy: np.ndarray) -> np.ndarray:
-    """(k,) true surface height max(h, 0) at xy (k, 2) [m] (nearest grid point: a
-    diagnostic, not the exact triangulated surface)."""
+    """(k,) true surface height at xy (k, 2) [m]: bilinear in the built heightfield
+    grid (a diagnostic; Bullet's triangles differ from it by a few mm on a cell)."""
     if not spec.terrain.uneven:
         return np.zeros(len(xy))
     half = 0.5 * spacing_extent(spec.num_total, spec.sim.spacing) + spec.terrain.margin
-    h = terrain_mod.heightfield_heights(spec.terrain, half)
+    key = (spec.terrain.seed, half)
+    if key not in _SURFACE:
+        _SURFACE[key] = np.maximum(terrain_mod.surface_heights(spec.terrain, half), 0.0)
+    h = _SURFACE[key]
     n = h.shape[0]
     # Bullet puts heightfield row r at y and column c at x, centred on the origin.
-    ij = np.clip(np.round(xy / spec.terrain.grid + (n - 1) / 2).astype(int), 0, n - 1)
-    return np.maximum(h[ij[:, 1], ij[:, 0]], 0.0)
+    g = np.clip(xy / spec.terrain.grid + (n - 1) / 2, 0, n - 1.001)
+    i0 = np.floor(g).astype(int)
+    f = g - i0
+    c, r = i0[:, 0], i0[:, 1]
+    fx, fy = f[:, 0], f[:, 1]
+    return ((1 - fx) * (1 - fy) * h[r, c] + fx * (1 - fy) * h[r, c + 1]
+            + (1 - fx) * fy * h[r + 1, c] + fx * fy * h[r + 1, c + 1])
 
 
 def run(args) -> None:
@@ -75,6 +86,8 @@ def run(args) -> None:
             z=st.base_pos[:, 2] - g, rp=rpy[:, :2].copy(), sched=ctrl.gait.contact().copy(),
             meas=st.foot_contact.copy(), feet_z=feet[..., 2].copy(),
             fb=ctrl.fallbacks, landing=ctrl.landing.copy(), loaded=ctrl.loaded.copy(),
+            ffz=st.foot_force[..., 2].copy(),
+            ground_feet=ground_height(cfg, spec, feet[..., :2].reshape(-1, 2)).reshape(n, 4),
         ))
         v = rotate_inverse(st.base_quat, st.base_lin_vel)[:, 0]
         vx.append(np.where(alive, v, np.nan))

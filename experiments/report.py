@@ -621,7 +621,7 @@ def runs_markdown(summaries: pd.DataFrame, metrics: pd.DataFrame) -> str:
         for r in summaries.sort_values(["task", "terrain", "controller", "seed"]).to_dict("records"):
             rows.append([run_label(r["task"], r["terrain"], r["controller"]), str(r["seed"]),
                          str(r.get("scale", "n/a")), str(r.get("num_envs", "n/a")),
-                         str(r.get("iterations", "n/a")), fmt(r.get("wall_s_this_session"), 1),
+                         str(r.get("iterations", "n/a")), fmt(r.get("wall_s_total", r.get("wall_s_this_session")), 1),
                          fmt(r.get("final_mean_reward")), str(r.get("commit", "n/a"))])
         out.append("Training runs (summary.json; the wall time is that of the session that finished the run):\n\n"
                    + _md(["run", "seed", "scale", "robots", "iterations", "wall [s]", "final mean reward",
@@ -683,6 +683,12 @@ CLAIM_TITLES = (
 )
 
 
+def _status_notes(out: Path) -> list[str]:
+    """The hand-written STATUS.md beside the results (what is missing and why), if any."""
+    p = out / "STATUS.md"
+    return [p.read_text().rstrip(), ""] if p.exists() else []
+
+
 def write_readme(out: Path, runs_root: Path, summaries, metrics, t3, t4, fw, figures: dict, claims) -> str:
     scales = sorted({str(s) for s in summaries.get("scale", pd.Series(dtype=str)).dropna()})
     seeds = sorted({int(s) for s in pd.concat([summaries.get("seed", pd.Series(dtype=int)),
@@ -690,12 +696,14 @@ def write_readme(out: Path, runs_root: Path, summaries, metrics, t3, t4, fw, fig
     commits = sorted({str(c) for c in pd.concat([summaries.get("commit", pd.Series(dtype=str)),
                                                   metrics.get("commit", pd.Series(dtype=str))]).dropna()})
     run_cpus = sorted({int(c) for c in summaries.get("cpu_count", pd.Series(dtype=float)).dropna()})
-    wall = pd.to_numeric(summaries.get("wall_s_this_session", pd.Series(dtype=float)), errors="coerce").dropna()
+    wall_key = "wall_s_total" if "wall_s_total" in summaries else "wall_s_this_session"
+    wall = pd.to_numeric(summaries.get(wall_key, pd.Series(dtype=float)), errors="coerce").dropna()
     lines = [
         "# Results",
         "",
         f"Made by `python -m experiments.report --runs {runs_root} --out {out}` from the run files only.",
         "",
+        *_status_notes(out),
         "## What was run",
         "",
         f"- Scale(s): {', '.join(scales) or 'n/a'}; seeds: {', '.join(map(str, seeds)) or 'n/a'}.",
@@ -703,7 +711,7 @@ def write_readme(out: Path, runs_root: Path, summaries, metrics, t3, t4, fw, fig
         + (" (`-dirty`: uncommitted changes, saved in each run's git/)." if any("dirty" in c for c in commits) else "."),
         f"- Machine: {os.cpu_count()} CPU cores (this report's machine)"
         + (f"; the training runs recorded {', '.join(map(str, run_cpus))} cores" if run_cpus else "") + ".",
-        f"- Training wall time: {wall.sum():.0f} s in all over {len(wall)} runs (the finishing session of each)."
+        f"- Training wall time: {wall.sum():.0f} s in all over {len(wall)} runs."
         if len(wall) else "- Training wall time: n/a (no summary.json).",
         "",
         runs_markdown(summaries, metrics),
