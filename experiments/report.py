@@ -623,7 +623,7 @@ def runs_markdown(summaries: pd.DataFrame, metrics: pd.DataFrame) -> str:
                          str(r.get("scale", "n/a")), str(r.get("num_envs", "n/a")),
                          str(r.get("iterations", "n/a")), fmt(r.get("wall_s_total", r.get("wall_s_this_session")), 1),
                          fmt(r.get("final_mean_reward")), str(r.get("commit", "n/a"))])
-        out.append("Training runs (summary.json; the wall time is that of the session that finished the run):\n\n"
+        out.append("Training runs (summary.json; wall time summed over every session of the run, resumes included):\n\n"
                    + _md(["run", "seed", "scale", "robots", "iterations", "wall [s]", "final mean reward",
                           "commit"], rows))
     else:
