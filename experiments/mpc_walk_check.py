@@ -3,7 +3,8 @@
 Uses the same config, terrain, reset and physics as ``a1_softmix.evaluate`` (one
 in-process batch, no pool), and prints per robot: command, mean body vx, fell (time),
 fallbacks, and for fallen robots the last moments (height above the true ground,
-roll/pitch, scheduled vs. measured foot contact). Ends with the MPC solve times.
+roll/pitch, scheduled vs. measured foot contact). Ends with how many robots had a toe
+pulled down under the heightfield (ground force z < -10 N) and the MPC solve times.
 
     OMP_NUM_THREADS=1 python experiments/mpc_walk_check.py --terrain uneven --n 8
     OMP_NUM_THREADS=1 python experiments/mpc_walk_check.py --command 1.6 0 0 --seconds 6
@@ -86,7 +87,7 @@ def run(args) -> None:
             z=st.base_pos[:, 2] - g, rp=rpy[:, :2].copy(), sched=ctrl.gait.contact().copy(),
             meas=st.foot_contact.copy(), feet_z=feet[..., 2].copy(),
             fb=ctrl.fallbacks, landing=ctrl.landing.copy(), loaded=ctrl.loaded.copy(),
-            ffz=st.foot_force[..., 2].copy(),
+            ffz=st.foot_force[..., 2].copy(), feet=feet.copy(), prog=ctrl.gait.swing_progress().copy(),
             ground_feet=ground_height(cfg, spec, feet[..., :2].reshape(-1, 2)).reshape(n, 4),
         ))
         v = rotate_inverse(st.base_quat, st.base_lin_vel)[:, 0]
@@ -113,6 +114,10 @@ def run(args) -> None:
                 print(f"   z {h['z'][i]:.3f} rp {np.round(h['rp'][i], 2)} sched "
                       f"{h['sched'][i].astype(int)} meas {h['meas'][i].astype(int)} "
                       f"feet_z {np.round(h['feet_z'][i], 3)} fb {h['fb']}")
+    # A toe the ground pulls down has sunk through a heightfield triangle (its centre
+    # below the face, so Bullet's contact normal flips): count such robots and steps.
+    pulled = np.array([h["ffz"] for h in hist]).min(-1) < -10.0  # (T, n)
+    print(f"toe pulled down: {pulled.any(0).sum()}/{n} robots, {pulled.sum()} robot-steps")
     t = ctrl.solve_times_valid() * 1e3
     print(f"falls {np.isfinite(t_fell).sum()}/{n}  fallbacks {ctrl.fallbacks}  wall {wall:.1f} s")
     print(f"MPC build+solve per robot: median {np.median(t):.3f} ms  p99 {np.percentile(t, 99):.3f} ms")

@@ -166,7 +166,7 @@ def test_failed_qp_takes_fallback_and_counts(case):
     assert ctrl.metrics()["mpc_qp_fallbacks"] == 1.0
     assert np.all(np.isfinite(ctrl.forces))
     # Safe stance: the weight shared among the stance feet, no tangential force.
-    contact = ctrl.gait.contact(0.0)[0]
+    contact = ctrl.loaded[0]
     np.testing.assert_allclose(ctrl.forces[0, :, 2].sum(), ctrl.mass * robot.GRAVITY)
     assert np.all(ctrl.forces[0, ~contact] == 0.0)
     assert tau.shape == (1, 12)
@@ -239,18 +239,52 @@ def test_airborne_robot_applies_no_stance_torque_and_estimates_ground_on_touchdo
     ctrl.output(state)
     feet_z = ctrl._kinematics(state)["feet"][0, :, 2]
     np.testing.assert_allclose(ctrl.ground_pts[0, :, 2], feet_z - robot.TOE_RADIUS)
-    assert ctrl.loaded[0].tolist() == ctrl.gait.contact()[0].tolist()
+    assert ctrl.loaded[0].all()  # landing: every foot is a stance foot
 
 
-def test_caught_toe_holds_the_robot_still():
+def test_robot_lands_on_all_feet_before_it_trots():
+    params = MPCController.Params()
+    ctrl = MPCController(1, params, 0.005)
+    state = _standing()
+    state.foot_force[:, 2:] = 0.0  # the hind toes have not touched yet
+    ctrl.reset(np.array([0]), state)
+    ctrl.process(np.zeros((1, 0)), state)
+    for _ in range(10):
+        ctrl.output(state)
+    assert ctrl.landing[0] and ctrl.gait.phase[0] == 0.0  # gait frozen, standing
+    state.foot_force[:, :, 2] = 30.0
+    steps = int(np.ceil(params.land_settle / 0.005))
+    for _ in range(steps - 1):
+        ctrl.output(state)
+    assert ctrl.landing[0]
+    ctrl.output(state)
+    ctrl.output(state)
+    assert not ctrl.landing[0] and ctrl.gait.phase[0] > 0.0
+
+
+def test_caught_toe_lifts_while_the_robot_stands():
     ctrl = MPCController(1, MPCController.Params(), 0.005)
     state = _standing()
     ctrl.reset(np.array([0]), state)
+    ctrl.landing[:] = False  # trotting
     state.foot_force[0, 1, 2] = -200.0  # the terrain pulls toe FL down
     ctrl.process(np.zeros((1, 0)), state)
+    tau = ctrl.output(state)
+    assert ctrl.caught[0].tolist() == [False, True, False, False] and ctrl.landing[0]
+    assert not ctrl.loaded[0, 1] and ctrl.loaded[0, [0, 2, 3]].all()
+    # FL's joint PD pulls the toe up: the torques lift it (J dq points up in z).
+    J = kinematics.leg_jacobian(state.q)[0, 1]
+    assert (J @ np.linalg.solve(np.diag(ctrl.kp[3:6]), tau[0, 3:6]))[2] > 0
+    state.foot_force[0, 1, 2] = 30.0  # free again: it lands, then the trot resumes
     ctrl.output(state)
-    assert ctrl.pinned[0].tolist() == [False, True, False, False] and ctrl.hold[0]
-    assert ctrl.loaded[0, 1]  # FL stays a stance foot
+    assert not ctrl.caught[0].any() and ctrl.loaded[0].all() and ctrl.landing[0]
+
+
+def test_limit_drop_caps_how_far_below_the_toe_a_target_goes():
+    toe = np.array([[0.1, 0.2, 0.10], [0.0, 0.0, 0.05]])
+    target = np.array([[0.3, 0.2, 0.00], [0.1, 0.0, 0.20]])
+    out = swing.limit_drop(target, toe, 0.03)
+    np.testing.assert_allclose(out, [[0.3, 0.2, 0.07], [0.1, 0.0, 0.20]])
 
 
 def test_solve_times_ring_buffer():

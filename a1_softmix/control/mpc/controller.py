@@ -14,7 +14,10 @@ For uneven ground (see ``ground``): a foot carries load only once it has touched
 robot dropped from the air does not launch itself; the ground is a plane fitted through
 the feet's last contact points, which sets the footholds' heights, the body height and
 the roll/pitch reference; swing apexes clear the higher end of each step. A robot
-spawned above the ground lands on all four feet, standing, before it starts to trot.
+spawned above the ground lands on all four feet, standing, before it starts to trot. A
+toe that sinks through the heightfield's sheet is pulled down by it (PyBullet flips the
+contact normal once the toe centre is under a face); the robot then stands on its other
+feet and pulls that leg up until it comes free, then lands again and trots on.
 
 Timing: ``solve_times`` is a ring buffer (``SOLVE_TIMES_LEN`` float64 slots, NaN until
 written) of the recent per-robot MPC durations [s] (that robot's share of the batched
@@ -109,7 +112,10 @@ class MPCController(Controller):
         reach_speed: float = 0.5  # late touchdown: the toe target sinks this fast [m/s]
         reach_depth: float = 0.08  # ... down to this far below the foothold [m]
         land_settle: float = 0.1  # after a reset: stand this long on all four feet [s]
+        caught_force: float = 10.0  # downward ground force that marks a caught toe [N]
+        caught_lift: float = 0.06  # a caught toe's target: this far above it [m]
         raibert_gain: float = 0.1  # foothold velocity feedback [s]
+        max_drop: float = 0.03  # a swing toe's target: at most this far below the toe [m]
         swing_kp: list = field(default_factory=lambda: [60.0, 60.0, 60.0])  # [N·m/rad]
         swing_kd: list = field(default_factory=lambda: [0.8, 0.8, 0.6])  # [N·m·s/rad]
 
@@ -148,7 +154,8 @@ class MPCController(Controller):
         self.loaded = np.zeros((n, 4), bool)  # feet carrying load (see ground.stance_state)
         self.landing = np.ones(n, bool)  # standing on all feet after a reset, not trotting
         self.land_time = np.zeros(n)  # time spent with all four feet loaded [s]
-        self.since_reset = np.zeros(n)  # [s]
+        self.stand_clock = np.zeros(n)  # time since landing began (or a toe came free) [s]
+        self.caught = np.zeros((n, 4), bool)  # toes the ground pulls down
         self.prev_sched = np.ones((n, 4), bool)  # scheduled stance at the previous substep
         self.substep = 0
         self.fallbacks = 0
@@ -176,7 +183,8 @@ class MPCController(Controller):
         self.loaded[ids] = False
         self.landing[ids] = True
         self.land_time[ids] = 0.0
-        self.since_reset[ids] = 0.0
+        self.stand_clock[ids] = 0.0
+        self.caught[ids] = False
         self.prev_sched[ids] = True
         self.forces[ids] = 0.0
         self.forces[ids, :, 2] = self.mass * robot.GRAVITY / 4
@@ -193,9 +201,16 @@ class MPCController(Controller):
         # Landing after a reset (spawned up to 9 cm above the bumps): all four feet are
         # stance feet and the command is zero until they have all carried load for
         # land_settle; trotting straight away landed some robots on two feet and fell.
-        sched = self.gait.contact() | self.landing[:, None]  # (n, 4)
+        # A caught toe restarts the landing with that leg lifting instead (trotting on
+        # with it dragged robots over; standing on it never freed it).
+        self.caught = state.foot_force[..., 2] < -p.caught_force
+        stuck = self.caught.any(axis=1)
+        self.landing |= stuck
+        self.stand_clock = np.where(stuck, 0.0, self.stand_clock)
+        sched = (self.gait.contact() | self.landing[:, None]) & ~self.caught  # (n, 4)
         prog = self.gait.swing_progress()
         loaded = ground.stance_state(sched, self.loaded, measured, prog, p.early_touchdown)
+        loaded &= ~self.caught
         self.land_time = np.where(loaded.all(axis=1), self.land_time + self.dt, 0.0)
         self.landing &= self.land_time < p.land_settle
         cmd = np.where(self.landing[:, None], 0.0, state.command)  # (n, 3) tracked command
@@ -204,14 +219,16 @@ class MPCController(Controller):
         self.liftoff[lifted] = feet[lifted]
         self.loaded, self.prev_sched = loaded, sched
         contact_pt = feet - [0.0, 0.0, robot.TOE_RADIUS]
-        self.ground_pts = np.where(measured[..., None], contact_pt, self.ground_pts)
+        # A caught toe sits below the surface: leave it out of the ground estimate.
+        on_ground = (measured & ~self.caught)[..., None]
+        self.ground_pts = np.where(on_ground, contact_pt, self.ground_pts)
         plane = ground.fit_plane(self.ground_pts)
         footholds = self._footholds(cmd, kin, plane)
         if self.substep % p.solve_every == 0:
             self._solve(state, cmd, kin, footholds, plane, loaded)
         tau = self._torques(state, kin, loaded, sched, footholds)
         self.gait.advance(self.dt, ~self.landing)
-        self.since_reset += self.dt
+        self.stand_clock += self.dt
         self.substep += 1
         return tau
 
@@ -355,11 +372,19 @@ class MPCController(Controller):
         vel = dpos / p.swing_time  # world [m/s]
         # Late touchdown (stance scheduled, no contact yet): keep reaching down.
         late = sched & ~loaded
-        # (Landing: the gait is frozen, so time the reach from the reset.)
-        elapsed = np.where(self.landing[:, None], self.since_reset[:, None], self.gait.stance_elapsed())
+        # (Landing: the gait is frozen, so time the reach from the landing's start.)
+        elapsed = np.where(self.landing[:, None], self.stand_clock[:, None], self.gait.stance_elapsed())
         reach = np.minimum(p.reach_speed * elapsed, p.reach_depth)
         pos = np.where(late[..., None], footholds - reach[..., None] * _Z, pos)
         vel = np.where(late[..., None], -p.reach_speed * _Z, vel)
+        # Never drive a toe down faster than the PD tracks: a target far below (a late
+        # swing, a foothold lowered by a new ground estimate) slammed toes through the
+        # heightfield's sheet.
+        pos = swing.limit_drop(pos, kin["feet"], p.max_drop)
+        # A caught toe pulls straight up out from under the face that holds it.
+        up = self.caught[..., None]
+        pos = np.where(up, kin["feet"] + p.caught_lift * _Z, pos)
+        vel = np.where(up, 0.0, vel)
         origin = kin["origin"]
         target_hip = np.einsum("nji,nlj->nli", R, pos - origin[:, None]) - robot.HIP_OFFSETS
         # Toe velocity relative to the translating trunk, trunk axes. The body's angular

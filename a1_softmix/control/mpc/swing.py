@@ -76,6 +76,14 @@ def swing_curve(
     return pos, vel
 
 
+def limit_drop(target: np.ndarray, toe: np.ndarray, max_drop: float) -> np.ndarray:
+    """Toe targets (..., 3) [m] raised to at most ``max_drop`` [m] below the toes
+    (..., 3) [m] (world z up); x, y and targets above are unchanged."""
+    out = target.copy()
+    out[..., 2] = np.maximum(target[..., 2], toe[..., 2] - max_drop)
+    return out
+
+
 def joint_pd(
     q: np.ndarray,
     dq: np.ndarray,
