@@ -118,7 +118,7 @@ def paper_iteration(cfg, n: int, iterations: int) -> dict:
                     alg.process_env_step(obs, rew, dones, extras)
                 alg.compute_returns(obs)
             t1 = time.perf_counter()
-            alg.update()
+            alg.update()  # Runner wraps it to use train.torch_threads
             t2 = time.perf_counter()
             collect.append(t1 - t0)
             learn.append(t2 - t1)

@@ -10,6 +10,8 @@ import re
 import statistics
 import sys
 import time
+
+import torch
 from pathlib import Path
 
 from rsl_rl.runners import OnPolicyRunner
@@ -49,6 +51,20 @@ class Runner(OnPolicyRunner):
         self.logger.__class__ = _ProgressLogger  # same state, quieter console
         self.wall_s_before = 0.0  # training wall time of earlier sessions of this run
         self._t0 = time.time()
+        # Rollouts run a tiny MLP: one thread, so no idle OpenMP thread spins on a core
+        # the physics workers need. The PPO update gets them all back.
+        self._learn_threads = torch.get_num_threads()
+        torch.set_num_threads(1)
+        update = self.alg.update
+
+        def update_with_threads(*args, **kwargs):
+            torch.set_num_threads(self._learn_threads)
+            try:
+                return update(*args, **kwargs)
+            finally:
+                torch.set_num_threads(1)
+
+        self.alg.update = update_with_threads
 
     @property
     def wall_s_total(self) -> float:
