@@ -50,6 +50,7 @@ class Runner(OnPolicyRunner):
         super().__init__(env, train_cfg, log_dir, device)
         self.logger.__class__ = _ProgressLogger  # same state, quieter console
         self.wall_s_before = 0.0  # training wall time of earlier sessions of this run
+        self.commits: list[str] = []  # the code commit of every session of this run, oldest first
         self._t0 = time.time()
         # Rollouts run a tiny MLP: one thread, so no idle OpenMP thread spins on a core
         # the physics workers need. The PPO update gets them all back.
@@ -71,11 +72,12 @@ class Runner(OnPolicyRunner):
         return self.wall_s_before + time.time() - self._t0
 
     def save(self, path: str, infos: dict | None = None) -> None:
-        super().save(path, {**(infos or {}), "wall_s_total": self.wall_s_total})
+        super().save(path, {**(infos or {}), "wall_s_total": self.wall_s_total, "commits": self.commits})
 
     def load(self, path: str, *args, **kwargs) -> dict:
         infos = super().load(path, *args, **kwargs) or {}
         self.wall_s_before = float(infos.get("wall_s_total", 0.0))
+        self.commits = list(infos.get("commits", [])) + self.commits
         self._t0 = time.time()
         return infos
 

@@ -101,6 +101,7 @@ def main(cfg) -> dict | None:
     t0 = time.time()
     try:
         runner = Runner(env, rsl_rl_config(cfg), str(run_dir), "cpu")
+        runner.commits = [cli.git_commit()]  # the code this session runs
         if ckpt is not None:
             runner.load(str(ckpt))
             runner.current_learning_iteration += 1  # model_<it>.pt holds iteration it's update
@@ -144,7 +145,8 @@ def summarize(cfg, run_dir: Path, runner, wall_s: float) -> dict:
                    f"controller={cfg.controller.name} scale={cfg.scale} seed={cfg.seed}",
         "scale": cfg.scale,
         "seed": cfg.seed,
-        "commit": cli.git_commit(),
+        "commit": runner.commits[-1],  # the code of the session that finished the run
+        "commits_all_sessions": runner.commits,
         "num_envs": cfg.env.num_envs,
         "iterations": runner.current_learning_iteration + 1,
         "wall_s_this_session": round(wall_s, 1),

@@ -34,7 +34,8 @@ def make_cfg(task: str, terrain: str, controller: str, overrides: list[str] = ()
     register_configs()
     with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
         return compose(config_name="config",
-                       overrides=[f"+task={task}", f"terrain={terrain}", f"controller={controller}", *overrides])
+                       overrides=[f"+task={task}", f"terrain={terrain}", f"controller={controller}",
+                                  "env.sim.visual_shapes=true", *overrides])
 
 
 def camera_image(client: int, target, yaw: float, distance: float = 1.2, pitch: float = -20.0) -> np.ndarray:

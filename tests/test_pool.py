@@ -120,3 +120,9 @@ def test_time_out_ends_episodes_at_the_configured_length():
     assert flags == [False, False, False, False, True]
     assert buf["ep_len"][0] == 0
     batch.close()
+
+
+def test_visual_meshes_change_no_physics():
+    with_meshes = _rollout(make_spec("env.sim.visual_shapes=true", num_envs=2), 0, steps=10)
+    without = _rollout(make_spec("env.sim.visual_shapes=false", num_envs=2), 0, steps=10)
+    np.testing.assert_array_equal(with_meshes["obs"], without["obs"])

@@ -21,6 +21,9 @@ class SimConfig:
     # 20 instead of PyBullet's 50: 1.1x faster on flat, 1.4x on uneven ground (measured with
     # 32 robots), and a standing robot stays stable.
     solver_iterations: int = 20
+    # The A1's visual meshes cost 20 MB and 0.35 s per robot and change no physics; only
+    # rendering (experiments/render.py) loads them.
+    visual_shapes: bool = False
 
 
 def spawn_xy(global_ids: np.ndarray, num_total: int, spacing: float) -> np.ndarray:
@@ -72,7 +75,7 @@ class World:
             b = pb.loadURDF(
                 robot.URDF,
                 [xy[0], xy[1], robot.STANDING_HEIGHT],
-                flags=pb.URDF_USE_INERTIA_FROM_FILE,
+                flags=pb.URDF_USE_INERTIA_FROM_FILE | (0 if sim.visual_shapes else pb.URDF_IGNORE_VISUAL_SHAPES),
                 physicsClientId=c,
             )
             self.bodies.append(b)

@@ -8,6 +8,7 @@ sim:
   spacing: 1.5        # spawn grid [m]
   robots_per_world: 16  # 16 per world: 12.7k substeps/s vs 10.3k at 64, 8.9k at 128 (measured)
   solver_iterations: 20
+  visual_shapes: false  # meshes only for rendering: 20 MB and 0.35 s per robot otherwise
 reset_noise:
   joint_pos: 0.05
   yaw: 0.2
