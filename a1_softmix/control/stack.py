@@ -136,7 +136,6 @@ class ControllerStack:
         dims = [m.action_dim for m in self.members.values()]
         self._splits = np.cumsum(dims + [g.num_logits for g in self._groups()])[:-1]
         self.action_dim = int(sum(dims) + sum(g.num_logits for g in self._groups()))
-        self.trainable = bool(cfg.trainable) and self.action_dim > 0
         self.tau_limits = robot.TORQUE_LIMITS
         self.q_star = np.tile(robot.DEFAULT_JOINT_POS, (num_envs, 1))
 
