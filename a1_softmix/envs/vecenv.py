@@ -50,16 +50,17 @@ class A1VecEnv(VecEnv):
         self.step_count += 1
         self._sync_from_pool()
         b = self.buf
+        weights = self.mean_weights()
         if self.on_step is not None:
-            self.on_step(self.step_count, self.mean_weights())
+            self.on_step(self.step_count, weights)
         rew = torch.tensor(b["reward"])
         terminated = torch.tensor(b["terminated"])
         time_outs = torch.tensor(b["timed_out"])
         dones = (terminated | time_outs).to(torch.long)
-        extras = {"time_outs": time_outs, "log": self._episode_log(terminated | time_outs)}
+        extras = {"time_outs": time_outs, "log": self._episode_log(terminated | time_outs, weights)}
         return self.get_observations(), rew, dones, extras
 
-    def _episode_log(self, done: torch.Tensor) -> dict:
+    def _episode_log(self, done: torch.Tensor, weights: np.ndarray) -> dict:
         log = {}
         idx = done.nonzero(as_tuple=False).squeeze(-1).numpy()
         if len(idx):
@@ -68,7 +69,7 @@ class A1VecEnv(VecEnv):
                 log[f"/reward/{name}"] = torch.tensor(terms[:, j])
             log["/episode/fall_rate"] = torch.tensor(self.buf["terminated"][idx].astype(np.float32))
         log["/episode/nonfinite_resets"] = float(self.buf["nonfinite"].sum())
-        for name, w in zip(self.weight_names, self.mean_weights()):
+        for name, w in zip(self.weight_names, weights):
             log[f"/weights/{name}"] = float(w)
         return log
 
