@@ -113,7 +113,10 @@ def load_metrics(root: Path) -> pd.DataFrame:
 
 
 def load_weights(root: Path) -> pd.DataFrame:
-    """All weights.csv rows, long by run: task, terrain, controller, seed, env_step, <members...>."""
+    """All weights.csv rows, long by run: task, terrain, controller, seed, finished, env_step, <members...>.
+
+    ``finished`` is whether the run has its summary.json (training ended); a run still in
+    progress is drawn in the figures but kept out of the final weights and the claims."""
     frames = []
     for r in find_runs(root).itertuples():
         p = r.path / "weights.csv"
@@ -125,7 +128,8 @@ def load_weights(root: Path) -> pd.DataFrame:
             continue
         if df.empty or "env_step" not in df:
             continue
-        frames.append(df.assign(task=r.task, terrain=r.terrain, controller=r.controller, seed=r.seed))
+        frames.append(df.assign(task=r.task, terrain=r.terrain, controller=r.controller, seed=r.seed,
+                                finished=(r.path / "summary.json").is_file()))
     return pd.concat(frames, ignore_index=True) if frames else pd.DataFrame()
 
 
@@ -296,18 +300,19 @@ def weight_curves(weights: pd.DataFrame, member: str) -> dict[tuple, pd.DataFram
     w = weights.dropna(subset=[member])
     for key, g in w.groupby(["task", "terrain", "controller"], sort=True):
         agg = g.groupby("env_step")[member].agg(["mean", "std", "count"]).reset_index()
-        out[key] = agg.rename(columns={"count": "seeds"})
+        out[key] = agg.rename(columns={"count": "seeds"}).assign(finished=bool(g["finished"].all()))
     return out
 
 
 def final_weights(weights: pd.DataFrame) -> pd.DataFrame:
-    """Per run (task, terrain, controller, seed): mean of each weight over the last 10% of
-    weights.csv rows (as train.summarize does), plus the last env_step."""
-    if weights.empty:
+    """Per finished run (task, terrain, controller, seed): mean of each weight over the last 10%
+    of weights.csv rows (as train.summarize does), plus the last env_step."""
+    if weights.empty or not weights["finished"].any():
         return pd.DataFrame()
-    members = [c for c in weights.columns if c not in ("env_step", "task", "terrain", "controller", "seed")]
+    keys = ("env_step", "task", "terrain", "controller", "seed", "finished")
+    members = [c for c in weights.columns if c not in keys]
     rows = []
-    for key, g in weights.groupby(["task", "terrain", "controller", "seed"], sort=True):
+    for key, g in weights[weights["finished"]].groupby(["task", "terrain", "controller", "seed"], sort=True):
         g = g.sort_values("env_step")
         tail = g.tail(max(1, len(g) // 10))
         row = dict(zip(("task", "terrain", "controller", "seed"), key))
@@ -331,8 +336,9 @@ def _plot_curves(curves: dict, ylabel: str, title: str, path: Path) -> bool:
     fig, ax = plt.subplots(figsize=FIGSIZE)
     for key, c in curves.items():
         n = int(c["seeds"].max())
-        line, = ax.plot(c["env_step"], c["mean"], lw=1.4,
-                        label=run_label(*key) + (f" ({n} seeds)" if n > 1 else ""))
+        progress = "" if c["finished"].iloc[0] else f" (in progress: {int(c['env_step'].max())} steps)"
+        line, = ax.plot(c["env_step"], c["mean"], lw=1.4, ls="-" if not progress else "--",
+                        label=run_label(*key) + (f" ({n} seeds)" if n > 1 else "") + progress)
         if n > 1:
             sd = c["std"].fillna(0.0)
             ax.fill_between(c["env_step"], c["mean"] - sd, c["mean"] + sd, color=line.get_color(), alpha=0.2)

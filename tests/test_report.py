@@ -186,3 +186,16 @@ def test_render_writes_gif(tmp_path):
     frames = iio.imread(gif)
     assert frames.shape == (5, render.HEIGHT, render.WIDTH, 3)  # 10 policy steps, every 2nd
     assert frames.std() > 0  # not a blank image
+
+
+def test_unfinished_run_is_drawn_but_kept_out_of_final_weights_and_claims(runs):
+    unfinished = runs / "dash_flat_hybrid" / "seed1"
+    _write_training(unfinished, 0.9, None)
+    (unfinished / "summary.json").unlink()  # training still running
+    weights = R.load_weights(runs)
+    curves = R.weight_curves(weights, R.W_POS)
+    assert not curves[("dash", "flat", "hybrid")]["finished"].iloc[0]
+    assert curves[("velocity", "flat", "proposed")]["finished"].iloc[0]
+    fw = R.final_weights(weights)
+    assert not ((fw.task == "dash") & (fw.controller == "hybrid")).any()
+    assert R.final_weight(fw, "dash", "flat", "proposed", R.W_POS) == pytest.approx(0.8)
