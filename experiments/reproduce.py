@@ -58,6 +58,8 @@ def collect(runs: Path, out: Path) -> None:
     """Copy what a reader needs (no logs, no checkpoints) from runs/ into out/runs/."""
     keep = ("summary.json", "weights.csv", "policy.pt")
     for run in sorted(runs.glob("*/seed*")):
+        if not (run / "summary.json").exists() and any(run.glob("model_*.pt")):
+            continue  # still training: only its finished outputs belong in results/
         dst = out / "runs" / run.parent.name / run.name
         for name in keep:
             if (run / name).exists():

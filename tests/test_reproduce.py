@@ -1,0 +1,37 @@
+"""experiments.reproduce's collect step on hand-made run directories."""
+
+from __future__ import annotations
+
+import pandas as pd
+
+from experiments import reproduce
+
+
+def _touch(path, text="x"):
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(text)
+
+
+def test_collect_copies_finished_runs_skips_training_ones_and_trims_dash_traces(tmp_path):
+    runs, out = tmp_path / "runs", tmp_path / "results"
+    done = runs / "dash_flat_proposed" / "seed1"
+    for name in ("summary.json", "weights.csv", "policy.pt", "model_1999.pt", ".hydra/config.yaml",
+                 "eval/none/metrics.json", "eval/none/episodes.csv"):
+        _touch(done / name)
+    n = reproduce.TRACE_ROBOTS + 3
+    pd.DataFrame({"robot": range(n), "w_torque": 0.5}).to_csv(done / "eval/none/traces.csv", index=False)
+    training = runs / "dash_flat_hybrid" / "seed1"
+    for name in ("weights.csv", "model_650.pt"):
+        _touch(training / name)
+    mpc = runs / "velocity_flat_mpc" / "seed1"  # evaluated only: no summary, no checkpoints
+    _touch(mpc / "eval/none/metrics.json")
+
+    reproduce.collect(runs, out)
+
+    got = out / "runs" / "dash_flat_proposed" / "seed1"
+    assert sorted(p.relative_to(got).as_posix() for p in got.rglob("*") if p.is_file()) == [
+        "config.yaml", "eval/none/episodes.csv", "eval/none/metrics.json", "eval/none/traces.csv",
+        "policy.pt", "summary.json", "weights.csv"]
+    assert sorted(pd.read_csv(got / "eval/none/traces.csv").robot) == list(range(reproduce.TRACE_ROBOTS))
+    assert not (out / "runs" / "dash_flat_hybrid").exists()
+    assert (out / "runs" / "velocity_flat_mpc" / "seed1" / "eval/none/metrics.json").exists()
