@@ -104,13 +104,24 @@ def checkpoints(run_dir: Path) -> list[tuple[int, Path]]:
 
 
 class WeightsCSV:
-    """Appends the robots' mean mixing weights every ``every`` env steps."""
+    """Appends the robots' mean mixing weights every ``every`` env steps.
 
-    def __init__(self, path: Path, names: list[str], every: int):
+    On resume from env step ``start_step``, rows after it are dropped: they came from the
+    part of an iteration that was interrupted before its checkpoint, and will be redone.
+    """
+
+    def __init__(self, path: Path, names: list[str], every: int, start_step: int = 0):
         self.path, self.names, self.every = Path(path), names, every
-        if names and not self.path.exists():
-            with self.path.open("w", newline="") as f:
-                csv.writer(f).writerow(["env_step", *names])
+        if not names:
+            return
+        rows = []
+        if self.path.exists():
+            with self.path.open(newline="") as f:
+                rows = [r for r in csv.reader(f)][1:]
+        with self.path.open("w", newline="") as f:
+            w = csv.writer(f)
+            w.writerow(["env_step", *names])
+            w.writerows(r for r in rows if r and int(r[0]) <= start_step)
 
     def __call__(self, step: int, means) -> None:
         if self.names and step % self.every == 0:

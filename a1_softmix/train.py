@@ -96,7 +96,6 @@ def main(cfg) -> dict | None:
     weight_names = list(ControllerStack(spec.controller, 1, spec.sim.dt).weights())
     env = A1VecEnv(spec, cfg.env.num_workers, OmegaConf.to_container(cfg, resolve=True),
                    cfg.env.worker_timeout_s)
-    env.on_step = WeightsCSV(run_dir / "weights.csv", weight_names, cfg.train.weights_every_steps)
     env.weight_names = weight_names
     t0 = time.time()
     try:
@@ -107,6 +106,8 @@ def main(cfg) -> dict | None:
             runner.current_learning_iteration += 1  # model_<it>.pt holds iteration it's update
             print(f"resumed from {ckpt} at iteration {runner.current_learning_iteration}")
         env.step_count = runner.current_learning_iteration * cfg.train.num_steps_per_env
+        env.on_step = WeightsCSV(run_dir / "weights.csv", weight_names, cfg.train.weights_every_steps,
+                                 env.step_count)
         try:
             runner.learn_with_bar(cfg.train.max_iterations)
         except KeyboardInterrupt:

@@ -297,7 +297,10 @@ def weight_curves(weights: pd.DataFrame, member: str) -> dict[tuple, pd.DataFram
     out = {}
     if weights.empty or member not in weights:
         return out
-    w = weights.dropna(subset=[member])
+    # A row written twice at one step (a run interrupted mid-iteration, before WeightsCSV
+    # dropped such rows on resume) counts once: the last one, from the redone iteration.
+    w = weights.dropna(subset=[member]).drop_duplicates(
+        ["task", "terrain", "controller", "seed", "env_step"], keep="last")
     for key, g in w.groupby(["task", "terrain", "controller"], sort=True):
         agg = g.groupby("env_step")[member].agg(["mean", "std", "count"]).reset_index()
         out[key] = agg.rename(columns={"count": "seeds"}).assign(finished=bool(g["finished"].all()))
@@ -573,14 +576,13 @@ def claim_w_tau(fw: pd.DataFrame, metrics: pd.DataFrame) -> tuple[str, str]:
             + " (training, last 10% of weights.csv); in evaluation: "
             + ", ".join(f"{a} {b} {fmt(v)}" for (a, b), v in ev.items())
             + f". Criterion: velocity <= {W_TAU_ABOUT_ZERO}, dash >= {W_TAU_NONTRIVIAL} and above the velocity ones")
+    # Each half is checked where measured: a velocity run far from 0 refutes the claim
+    # whether or not the dash run exists yet.
     measured_vel = [v for v in vel.values() if np.isfinite(v)]
-    if not measured_vel or not np.isfinite(dash):
-        return "not measured", text
-    ok = all(v <= W_TAU_ABOUT_ZERO for v in measured_vel) and dash >= W_TAU_NONTRIVIAL \
-        and all(dash > v for v in measured_vel)
-    if not ok:
-        return "not supported", text
-    return ("supported" if len(measured_vel) == len(vel) else "supported (only where measured)"), text
+    verdicts = [v <= W_TAU_ABOUT_ZERO for v in measured_vel]
+    if np.isfinite(dash):
+        verdicts.append(dash >= W_TAU_NONTRIVIAL and all(dash > v for v in measured_vel))
+    return _verdict(verdicts, len(vel) + 1), text
 
 
 def claim_contact(tr: pd.DataFrame | None) -> tuple[str, str, dict | None]:

@@ -199,3 +199,26 @@ def test_unfinished_run_is_drawn_but_kept_out_of_final_weights_and_claims(runs):
     fw = R.final_weights(weights)
     assert not ((fw.task == "dash") & (fw.controller == "hybrid")).any()
     assert R.final_weight(fw, "dash", "flat", "proposed", R.W_POS) == pytest.approx(0.8)
+
+
+def test_w_tau_claim_is_refuted_by_a_velocity_run_alone(tmp_path):
+    root = tmp_path / "runs"
+    _write_training(root / "velocity_flat_proposed" / "seed1", 0.2, 0.36)
+    fw = R.final_weights(R.load_weights(root))
+    verdict, text = R.claim_w_tau(fw, R.load_metrics(root))
+    assert verdict == "not supported"
+    assert "velocity flat 0.360" in text and "dash flat n/a" in text
+    _write_training(root / "velocity_flat_proposed" / "seed1", 0.2, 0.05)
+    verdict, _ = R.claim_w_tau(R.final_weights(R.load_weights(root)), R.load_metrics(root))
+    assert verdict == "supported (only where measured)"
+
+
+def test_a_row_written_twice_by_an_interrupted_run_is_one_seed(tmp_path):
+    root = tmp_path / "runs"
+    run = root / "velocity_flat_proposed" / "seed1"
+    _write_training(run, 0.5, 0.3)
+    w = pd.read_csv(run / "weights.csv")
+    pd.concat([w.iloc[:5], w.iloc[[4]].assign(torque=0.9), w.iloc[5:]]).to_csv(run / "weights.csv", index=False)
+    c = R.weight_curves(R.load_weights(root), R.W_TAU)[("velocity", "flat", "proposed")]
+    assert c["seeds"].max() == 1 and len(c) == 10
+    assert c.loc[c.env_step == 400, "mean"].item() == pytest.approx(0.9)
