@@ -91,3 +91,18 @@ def test_bench_writes_every_figure_it_promises(tmp_path):
                 "paper_run_minutes", "peak_rss_mb_256", "mpc_solve_ms_median", "mpc_solve_ms_p99",
                 "mpc_control_steps_per_s"):
         assert b[key] > 0, key
+
+
+def test_committed_results_are_not_hidden_by_gitignore():
+    # The run directories (runs/) are scratch; the collected copies under results/runs/ are results.
+    import shutil
+    import subprocess
+    from pathlib import Path
+
+    git = shutil.which("git")
+    root = Path(__file__).resolve().parent.parent
+    if git is None or not (root / ".git").exists():
+        pytest.skip("not a git checkout")
+    check = lambda p: subprocess.run([git, "check-ignore", "-q", "--no-index", p], cwd=root).returncode  # noqa: E731
+    assert check("results/runs/velocity_flat_proposed/seed1/policy.pt") == 1  # 1: not ignored
+    assert check("runs/paper/velocity_flat_proposed/seed1/model_0.pt") == 0

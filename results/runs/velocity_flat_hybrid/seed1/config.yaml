@@ -35,8 +35,8 @@ terrain:
   seed: 0
   clip_to_plane: true
 controller:
-  name: proposed
-  mix: soft
+  name: hybrid
+  mix: sum
   granularity: robot
   trainable: true
   pd:
@@ -44,7 +44,6 @@ controller:
     kd: 2.0
   members:
     joint_position: {}
-    ik: {}
     torque: {}
 env:
   num_envs: 256
@@ -55,6 +54,7 @@ env:
     spacing: 1.5
     robots_per_world: 16
     solver_iterations: 20
+    visual_shapes: false
   reset_noise:
     joint_pos: 0.05
     yaw: 0.2

@@ -33,10 +33,9 @@ terrain:
   grid: 0.2
   margin: 35.0
   seed: 0
-  clip_to_plane: true
 controller:
-  name: hybrid
-  mix: sum
+  name: joint_pd
+  mix: soft
   granularity: robot
   trainable: true
   pd:
@@ -44,10 +43,9 @@ controller:
     kd: 2.0
   members:
     joint_position: {}
-    torque: {}
 env:
   num_envs: 256
-  num_workers: 1
+  num_workers: 2
   sim:
     dt: 0.005
     decimation: 4
@@ -63,7 +61,7 @@ train:
   max_iterations: 2000
   num_steps_per_env: 24
   save_interval: 50
-  torch_threads: 1
+  torch_threads: 2
   weights_every_steps: 100
   export: jit
   algorithm:
