@@ -1,0 +1,88 @@
+"""Where a policy touches the ground, how deep, and how far it really travels.
+
+    python -m experiments.contact_check --checkpoint results/runs/dash_flat_proposed/seed1/policy.pt --task dash
+
+One robot, deterministic actions, the training config. Prints the world-frame distance
+covered from 1 s to the end (so the speed is independent of body-frame velocity readings),
+the trunk height range, the contact count per link and the contact penetration depth
+(PyBullet's contact distance; negative = inside the ground). A speed far above what an A1
+can run (about 3.3 m/s) with centimetre penetration is a simulator exploit, not a gait.
+"""
+
+from __future__ import annotations
+
+import argparse
+import collections
+import json
+
+import numpy as np
+import torch
+from omegaconf import OmegaConf
+
+from a1_softmix.config import batch_spec
+from a1_softmix.control.stack import ControllerStack
+from a1_softmix.envs.batch import RobotBatch, allocate
+from a1_softmix.observations import OBS_DIM
+from a1_softmix.policy import load_policy
+from a1_softmix.sim.bullet import pb
+from experiments.render import make_cfg
+
+SETTLE_S = 1.0  # distance is measured from here on
+
+
+def check(cfg, checkpoint: str, seconds: float, seed: int) -> dict:
+    spec = batch_spec(cfg, 1, seed, cfg.ablation)
+    stack = ControllerStack(spec.controller, 1, spec.sim.dt, cfg.ablation)
+    policy = load_policy(checkpoint, OBS_DIM, stack.action_dim,
+                         OmegaConf.to_container(cfg.train.actor, resolve=True))
+    buffers = allocate(spec)
+    batch = RobotBatch(spec, 0, 1, buffers)
+    world = batch.worlds[0][0]
+    c, body = world.client, world.bodies[0]
+    names = {-1: "trunk"} | {j: pb.getJointInfo(body, j, physicsClientId=c)[12].decode()
+                             for j in range(pb.getNumJoints(body, physicsClientId=c))}
+    dt = spec.sim.dt * spec.sim.decimation
+    steps, settle = int(round(seconds / dt)), int(round(SETTLE_S / dt))
+    per_link, depth, z = collections.Counter(), [], []
+    try:
+        batch.reset_all()
+        for k in range(steps):
+            buffers["action"][:] = policy(buffers["obs"])
+            batch.step()
+            pos = np.array(pb.getBasePositionAndOrientation(body, physicsClientId=c)[0])
+            if k == settle:
+                start = pos
+            z.append(pos[2])
+            for cp in pb.getContactPoints(bodyA=body, physicsClientId=c):
+                per_link[names[cp[3]]] += 1
+                depth.append(cp[8])
+        if batch.buf["ep_len"][0] < k + 1:
+            print("note: the episode ended (fall) before the end; distance is over the steps simulated")
+    finally:
+        batch.close()
+    travelled = float(np.linalg.norm((pos - start)[:2]))
+    depth = np.array(depth) if depth else np.zeros(1)
+    return {"seconds_measured": seconds - SETTLE_S, "distance_m": round(travelled, 3),
+            "speed_m_per_s": round(travelled / (seconds - SETTLE_S), 3),
+            "trunk_z_m": [round(float(min(z)), 3), round(float(np.mean(z)), 3), round(float(max(z)), 3)],
+            "contacts_per_link": dict(per_link.most_common()),
+            "penetration_m": {"deepest": round(float(depth.min()), 4), "median": round(float(np.median(depth)), 4)}}
+
+
+def main(argv: list[str] | None = None) -> dict:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--checkpoint", required=True)
+    ap.add_argument("--task", default="dash", choices=("velocity", "dash"))
+    ap.add_argument("--terrain", default="flat", choices=("flat", "uneven"))
+    ap.add_argument("--controller", default="proposed")
+    ap.add_argument("--seconds", type=float, default=5.0)
+    ap.add_argument("--seed", type=int, default=0)
+    a = ap.parse_args(argv)
+    torch.set_num_threads(1)
+    out = check(make_cfg(a.task, a.terrain, a.controller), a.checkpoint, a.seconds, a.seed)
+    print(json.dumps(out, indent=1))
+    return out
+
+
+if __name__ == "__main__":
+    main()
