@@ -222,3 +222,23 @@ def test_a_row_written_twice_by_an_interrupted_run_is_one_seed(tmp_path):
     c = R.weight_curves(R.load_weights(root), R.W_TAU)[("velocity", "flat", "proposed")]
     assert c["seeds"].max() == 1 and len(c) == 10
     assert c.loc[c.env_step == 400, "mean"].item() == pytest.approx(0.9)
+
+
+def test_contact_check_of_a_standing_robot_finds_only_toes_and_no_travel(tmp_path):
+    torch = pytest.importorskip("torch")
+    from experiments import contact_check
+
+    zero = torch.nn.Linear(84, 12)  # action 0: joint-PD to the middle of its range, i.e. stand
+    torch.nn.init.zeros_(zero.weight)
+    torch.nn.init.zeros_(zero.bias)
+    ckpt = tmp_path / "policy.pt"
+    torch.jit.script(zero).save(str(ckpt))
+    out = contact_check.main(["--checkpoint", str(ckpt), "--task", "velocity", "--controller", "joint_pd",
+                              "--seconds", "1.5"])
+    assert out["distance_m"] < 0.05 and out["speed_m_per_s"] == pytest.approx(out["distance_m"] / 0.5, abs=1e-3)
+    # the spawn drop briefly touches a calf and sinks a toe ~2 cm; standing, contacts are on the toes
+    links = out["contacts_per_link"]
+    assert sum(n for k, n in links.items() if k.endswith("_toe")) >= 0.9 * sum(links.values())
+    assert {"FR_toe", "FL_toe", "RR_toe", "RL_toe"} <= set(links)
+    assert out["penetration_m"]["deepest"] > -0.03 and out["penetration_m"]["median"] > -0.002
+    assert 0.15 < out["trunk_z_m"][0] <= out["trunk_z_m"][2] < 0.4
