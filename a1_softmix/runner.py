@@ -6,7 +6,9 @@ from __future__ import annotations
 import contextlib
 import csv
 import io
+import os
 import re
+import signal
 import statistics
 import sys
 import time
@@ -72,7 +74,16 @@ class Runner(OnPolicyRunner):
         return self.wall_s_before + time.time() - self._t0
 
     def save(self, path: str, infos: dict | None = None) -> None:
-        super().save(path, {**(infos or {}), "wall_s_total": self.wall_s_total, "commits": self.commits})
+        """Write the checkpoint atomically: to ``<path>.tmp``, then renamed, so a save cut
+        short (a signal, a full disk) leaves the previous checkpoints and no half file that
+        resume=auto would pick up. The temp name does not match ``model_<it>.pt``."""
+        tmp = f"{path}.tmp"
+        try:
+            super().save(tmp, {**(infos or {}), "wall_s_total": self.wall_s_total, "commits": self.commits})
+            os.replace(tmp, path)
+        finally:
+            with contextlib.suppress(FileNotFoundError):
+                os.remove(tmp)
 
     def load(self, path: str, *args, **kwargs) -> dict:
         infos = super().load(path, *args, **kwargs) or {}
@@ -88,6 +99,18 @@ class Runner(OnPolicyRunner):
             self.logger.bar = bar
             self.learn(total_iterations - start)
             self.logger.bar = None
+
+
+@contextlib.contextmanager
+def signals_ignored(signums=(signal.SIGINT, signal.SIGTERM)):
+    """Ignore ``signums`` inside the block (restored after): a second Ctrl-C, or the SIGTERM a
+    ``timeout`` sends to the whole process group, must not cut the interrupt save short."""
+    before = {s: signal.signal(s, signal.SIG_IGN) for s in signums}
+    try:
+        yield
+    finally:
+        for s, handler in before.items():
+            signal.signal(s, handler)
 
 
 CKPT = re.compile(r"model_(\d+)\.pt$")

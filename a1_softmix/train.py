@@ -24,7 +24,7 @@ from a1_softmix import cli
 from a1_softmix.config import batch_spec, register_configs, validate
 from a1_softmix.control.stack import ConfigError, ControllerStack
 from a1_softmix.envs.vecenv import A1VecEnv
-from a1_softmix.runner import Runner, WeightsCSV, checkpoints
+from a1_softmix.runner import Runner, WeightsCSV, checkpoints, signals_ignored
 
 register_configs()
 
@@ -112,7 +112,8 @@ def main(cfg) -> dict | None:
             runner.learn_with_bar(cfg.train.max_iterations)
         except KeyboardInterrupt:
             path = run_dir / f"model_{runner.current_learning_iteration}.pt"
-            runner.save(str(path))
+            with signals_ignored():
+                runner.save(str(path))
             print(f"\ninterrupted: saved {path}; rerun the same command to resume")
             raise SystemExit(130)
         wall = time.time() - t0

@@ -1,0 +1,73 @@
+"""Checkpoints survive being interrupted: atomic saves, and no signal during the interrupt save."""
+
+from __future__ import annotations
+
+import os
+import signal
+import time
+
+import pytest
+import torch
+
+from a1_softmix.runner import Runner, checkpoints, signals_ignored
+
+
+class _Alg:
+    def save(self):
+        return {"model_state_dict": {"w": torch.arange(4.0)}}
+
+
+class _Logger:
+    def save_model(self, path, it):
+        pass
+
+
+def _runner(it: int) -> Runner:
+    """A Runner with just what save() touches (no env, no networks)."""
+    r = Runner.__new__(Runner)
+    r.alg, r.logger, r.current_learning_iteration = _Alg(), _Logger(), it
+    r.wall_s_before, r._t0, r.commits = 12.5, time.time(), ["abc1234"]
+    return r
+
+
+def test_a_save_round_trips_with_wall_time_and_commits(tmp_path):
+    _runner(7).save(str(tmp_path / "model_7.pt"))
+    saved = torch.load(tmp_path / "model_7.pt", weights_only=False)
+    assert saved["iter"] == 7 and saved["infos"]["commits"] == ["abc1234"]
+    assert saved["infos"]["wall_s_total"] >= 12.5
+    assert [p.name for p in tmp_path.iterdir()] == ["model_7.pt"]
+
+
+def test_a_save_cut_short_leaves_the_old_checkpoints_and_no_half_file(tmp_path, monkeypatch):
+    _runner(4).save(str(tmp_path / "model_4.pt"))
+    before = (tmp_path / "model_4.pt").read_bytes()
+
+    def half_write_then_signal(obj, f, *a, **k):
+        with open(f, "wb") as fh:
+            fh.write(b"PK\x03\x04 half a zip")
+        raise KeyboardInterrupt  # what a second SIGTERM did mid-save
+
+    monkeypatch.setattr(torch, "save", half_write_then_signal)
+    with pytest.raises(KeyboardInterrupt):
+        _runner(5).save(str(tmp_path / "model_5.pt"))
+    assert [it for it, _ in checkpoints(tmp_path)] == [4]  # resume=auto picks model_4.pt
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["model_4.pt"]
+    assert (tmp_path / "model_4.pt").read_bytes() == before
+
+
+def test_signals_inside_the_interrupt_save_are_ignored_then_restored():
+    def as_interrupt(*_):
+        raise KeyboardInterrupt
+
+    old = signal.signal(signal.SIGTERM, as_interrupt)
+    try:
+        with signals_ignored():
+            os.kill(os.getpid(), signal.SIGTERM)  # e.g. `timeout -s TERM` hitting the group
+            os.kill(os.getpid(), signal.SIGINT)
+            time.sleep(0.01)
+        assert signal.getsignal(signal.SIGTERM) is as_interrupt
+        with pytest.raises(KeyboardInterrupt):
+            os.kill(os.getpid(), signal.SIGTERM)
+            time.sleep(0.01)
+    finally:
+        signal.signal(signal.SIGTERM, old)
