@@ -17,50 +17,34 @@ import json
 
 import numpy as np
 import torch
-from omegaconf import OmegaConf
 
-from a1_softmix.config import batch_spec
-from a1_softmix.control.stack import ControllerStack
-from a1_softmix.envs.batch import RobotBatch, allocate
-from a1_softmix.observations import OBS_DIM
-from a1_softmix.policy import load_policy
 from a1_softmix.sim.bullet import pb
-from experiments.render import make_cfg
+from experiments.render import make_cfg, one_robot_rollout, policy_dt
 
 SETTLE_S = 1.0  # distance is measured from here on
 
 
 def check(cfg, checkpoint: str, seconds: float, seed: int) -> dict:
-    spec = batch_spec(cfg, 1, seed, cfg.ablation)
-    stack = ControllerStack(spec.controller, 1, spec.sim.dt, cfg.ablation)
-    policy = load_policy(checkpoint, OBS_DIM, stack.action_dim,
-                         OmegaConf.to_container(cfg.train.actor, resolve=True))
-    buffers = allocate(spec)
-    batch = RobotBatch(spec, 0, 1, buffers)
-    world = batch.worlds[0][0]
-    c, body = world.client, world.bodies[0]
-    names = {-1: "trunk"} | {j: pb.getJointInfo(body, j, physicsClientId=c)[12].decode()
-                             for j in range(pb.getNumJoints(body, physicsClientId=c))}
-    dt = spec.sim.dt * spec.sim.decimation
-    steps, settle = int(round(seconds / dt)), int(round(SETTLE_S / dt))
-    per_link, depth, z = collections.Counter(), [], []
-    try:
-        batch.reset_all()
-        for k in range(steps):
-            buffers["action"][:] = policy(buffers["obs"])
-            batch.step()
-            pos = np.array(pb.getBasePositionAndOrientation(body, physicsClientId=c)[0])
-            if k == settle:
-                start = pos
-            z.append(pos[2])
-            for cp in pb.getContactPoints(bodyA=body, physicsClientId=c):
-                per_link[names[cp[3]]] += 1
-                depth.append(cp[8])
-        if batch.buf["ep_len"][0] < k + 1:
-            print("note: the episode ended (fall) before the end; distance is over the steps simulated")
-    finally:
-        batch.close()
-    travelled = float(np.linalg.norm((pos - start)[:2]))
+    settle = int(round(SETTLE_S / policy_dt(cfg)))
+    per_link, depth, z, pos = collections.Counter(), [], [], {}
+    names: dict[int, str] = {}
+
+    def record(k: int, c: int, body: int) -> None:
+        if not names:
+            names.update({-1: "trunk"} | {j: pb.getJointInfo(body, j, physicsClientId=c)[12].decode()
+                                          for j in range(pb.getNumJoints(body, physicsClientId=c))})
+        pos["now"] = np.array(pb.getBasePositionAndOrientation(body, physicsClientId=c)[0])
+        if k == settle:
+            pos["start"] = pos["now"]
+        z.append(pos["now"][2])
+        for cp in pb.getContactPoints(bodyA=body, physicsClientId=c):
+            per_link[names[cp[3]]] += 1
+            depth.append(cp[8])
+
+    ep_len = one_robot_rollout(cfg, checkpoint, seconds, seed, record)
+    if ep_len < len(z):
+        print("note: the episode ended (fall) before the end; distance is over the steps simulated")
+    travelled = float(np.linalg.norm((pos["now"] - pos["start"])[:2]))
     depth = np.array(depth) if depth else np.zeros(1)
     return {"seconds_measured": seconds - SETTLE_S, "distance_m": round(travelled, 3),
             "speed_m_per_s": round(travelled / (seconds - SETTLE_S), 3),

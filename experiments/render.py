@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import argparse
 from pathlib import Path
+from typing import Callable
 
 import imageio
 import numpy as np
@@ -49,9 +50,14 @@ def camera_image(client: int, target, yaw: float, distance: float = 1.2, pitch: 
     return np.asarray(rgba, dtype=np.uint8).reshape(HEIGHT, WIDTH, 4)[:, :, :3]
 
 
-def render(cfg, checkpoint: str | None, out: Path, seconds: float, seed: int = 0,
-           command: list[float] | None = None, every: int = 2, yaw: float = 50.0) -> int:
-    """Roll out one robot for ``seconds`` and write the GIF; returns the number of frames."""
+def one_robot_rollout(cfg, checkpoint: str | None, seconds: float, seed: int,
+                      on_step: Callable[[int, int, int], None], command: list[float] | None = None) -> int:
+    """Drive one robot for ``seconds`` with deterministic policy actions (none for the MPC).
+
+    After every policy step k, calls ``on_step(k, client, body)`` with the robot's PyBullet
+    client and body id. Returns the episode length at the end, in policy steps: smaller
+    than the steps simulated when the robot fell and was reset.
+    """
     spec = batch_spec(cfg, 1, seed, cfg.ablation)
     if command is not None:  # one fixed command, as evaluate's eval.command does
         spec.task.commands = {k: [float(v), float(v)] for k, v in zip(("vx", "vy", "wz"), command)}
@@ -65,23 +71,37 @@ def render(cfg, checkpoint: str | None, out: Path, seconds: float, seed: int = 0
     buffers = allocate(spec)
     batch = RobotBatch(spec, 0, 1, buffers)
     world = batch.worlds[0][0]
-    client, body = world.client, world.bodies[0]
-    dt = spec.sim.dt * spec.sim.decimation
-    steps = max(1, int(round(seconds / dt)))
-    frames = []
+    steps = max(1, int(round(seconds / policy_dt(cfg))))
     try:
         batch.reset_all()
         for k in range(steps):
             if policy is not None:
                 buffers["action"][:] = policy(buffers["obs"])
             batch.step()
-            if k % every == 0:
-                pos, _ = pb.getBasePositionAndOrientation(body, physicsClientId=client)
-                frames.append(camera_image(client, pos, yaw))
+            on_step(k, world.client, world.bodies[0])
+        return int(batch.buf["ep_len"][0])
     finally:
         batch.close()
+
+
+def policy_dt(cfg) -> float:
+    """Seconds per policy step: physics dt x decimation."""
+    return float(cfg.env.sim.dt) * int(cfg.env.sim.decimation)
+
+
+def render(cfg, checkpoint: str | None, out: Path, seconds: float, seed: int = 0,
+           command: list[float] | None = None, every: int = 2, yaw: float = 50.0) -> int:
+    """Roll out one robot for ``seconds`` and write the GIF; returns the number of frames."""
+    frames = []
+
+    def grab(k: int, client: int, body: int) -> None:
+        if k % every == 0:
+            pos, _ = pb.getBasePositionAndOrientation(body, physicsClientId=client)
+            frames.append(camera_image(client, pos, yaw))
+
+    one_robot_rollout(cfg, checkpoint, seconds, seed, grab, command)
     out.parent.mkdir(parents=True, exist_ok=True)
-    imageio.mimsave(out, frames, format="GIF", duration=1000.0 * every * dt, loop=0)  # ms per frame
+    imageio.mimsave(out, frames, format="GIF", duration=1000.0 * every * policy_dt(cfg), loop=0)  # ms per frame
     return len(frames)
 
 
