@@ -242,3 +242,16 @@ def test_contact_check_of_a_standing_robot_finds_only_toes_and_no_travel(tmp_pat
     assert {"FR_toe", "FL_toe", "RR_toe", "RL_toe"} <= set(links)
     assert out["penetration_m"]["deepest"] > -0.03 and out["penetration_m"]["median"] > -0.002
     assert 0.15 < out["trunk_z_m"][0] <= out["trunk_z_m"][2] < 0.4
+
+
+def test_contact_load_finds_the_plane_under_the_field_and_none_once_it_is_lowered():
+    from experiments import contact_load
+
+    out = contact_load.main(["--robots", "2", "--steps", "25", "--amps", "0.2"])
+    assert out["flat amp=0.2"]["plane_contacts"] > 0  # on flat the plane is the ground
+    # the clipped field sits on the z = 0 plane: some foot contacts land on both ...
+    assert out["uneven amp=0.2"]["plane_contacts"] > 0
+    assert out["uneven amp=0.2"]["contacts_per_robot_step"] > out["uneven_low_plane amp=0.2"]["contacts_per_robot_step"]
+    # ... and lowered 0.5 m the plane is out of reach of robots standing on the field
+    assert out["uneven_low_plane amp=0.2"]["plane_contacts"] == 0
+    assert -0.05 < out["uneven_low_plane amp=0.2"]["lowest_link_z_m"] < 0.05
