@@ -21,11 +21,15 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
+import sys
 import time
+from pathlib import Path
 
 import numpy as np
 import torch
 
+from a1_softmix import cli
 from a1_softmix.bench import _cfg
 from a1_softmix.config import batch_spec
 from a1_softmix.envs.batch import RobotBatch, allocate
@@ -76,6 +80,7 @@ def main(argv: list[str] | None = None) -> dict:
     ap.add_argument("--amps", type=float, nargs="+", default=[0.2, 1.0])
     ap.add_argument("--low-plane-z", type=float, default=-0.5, help="[m] the plane of uneven_low_plane")
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--out", type=Path, default=None, help="also write the JSON here, with its setup")
     a = ap.parse_args(argv)
     torch.set_num_threads(1)
     out = {}
@@ -87,6 +92,11 @@ def main(argv: list[str] | None = None) -> dict:
         for name in ("uneven", "uneven_low_plane"):
             out[f"{name} amp={amp}"]["over_flat"] = round(out[f"{name} amp={amp}"]["substeps_per_s"] / flat, 3)
     print(json.dumps(out, indent=1))
+    if a.out is not None:
+        setup = {"command": "python -m experiments.contact_load " + " ".join(argv if argv is not None else sys.argv[1:]),
+                 "commit": cli.git_commit(), "robots": a.robots, "steps": a.steps, "seed": a.seed,
+                 "date": time.strftime("%Y-%m-%d %H:%M"), "load_avg_at_end": os.getloadavg()[0]}
+        a.out.write_text(json.dumps({**out, "setup": setup}, indent=1) + "\n")
     return out
 
 
