@@ -129,6 +129,16 @@ def main(cfg) -> dict | None:
     return summary
 
 
+def action_std(actor_state: dict) -> float | None:
+    """Mean exploration std of the actor's Gaussian over action dims (scalar or log std)."""
+    for k, v in actor_state.items():
+        if k.endswith("log_std_param"):
+            return round(float(v.exp().mean()), 4)
+        if k.endswith("std_param"):
+            return round(float(v.mean()), 4)
+    return None
+
+
 def summarize(cfg, run_dir: Path, runner, wall_s: float) -> dict:
     import statistics
 
@@ -155,6 +165,7 @@ def summarize(cfg, run_dir: Path, runner, wall_s: float) -> dict:
         "wall_s_total": round(runner.wall_s_total, 1),  # all sessions of this run (resumes included)
         "final_mean_reward": round(statistics.mean(rew), 3) if rew else None,
         "final_mean_weights": weights,
+        "final_action_std": action_std(runner.alg.save()["actor_state_dict"]),
         "cpu_count": os.cpu_count(),
     }
 

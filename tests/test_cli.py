@@ -35,6 +35,17 @@ def test_train_writes_checkpoints_policy_weights_and_summary(trained):
     assert header == "env_step,joint_position,ik,torque,pd"
     summary = json.loads((d / "summary.json").read_text())
     assert summary["iterations"] == 2 and summary["scale"] == "smoke"
+    assert 0.0 < summary["final_action_std"] < 5.0  # the actor's exploration std, read back
+
+
+def test_action_std_reads_a_scalar_or_a_log_std():
+    import torch
+
+    from a1_softmix.train import action_std
+
+    assert action_std({"mlp.0.weight": torch.zeros(2), "distribution.std_param": torch.tensor([0.5, 1.5])}) == 1.0
+    assert action_std({"distribution.log_std_param": torch.log(torch.tensor([2.0, 2.0]))}) == 2.0
+    assert action_std({"mlp.0.weight": torch.zeros(2)}) is None
 
 
 def test_rerunning_a_finished_run_does_not_train_again(trained):
