@@ -36,7 +36,7 @@ DEFAULTS = {"robots": 32, "steps": 150, "paper_envs": 256, "paper_iterations": 3
             "mpc_seconds": 2.0, "out": "results/bench.json"}
 
 
-def _cfg(*overrides: str):
+def compose_cfg(*overrides: str):
     register_configs()
     with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
         cfg = compose(config_name="config", overrides=["+task=velocity", *overrides])
@@ -135,7 +135,7 @@ def mpc_rate(n: int, seconds: float) -> dict:
     """MPC solve time per robot and robot control steps/s, in process, flat ground."""
     from a1_softmix.envs.batch import RobotBatch, allocate
 
-    cfg = _cfg("controller=mpc")
+    cfg = compose_cfg("controller=mpc")
     spec = batch_spec(cfg, n, 0)
     buf = allocate(spec)
     batch = RobotBatch(spec, 0, n, buf)
@@ -169,8 +169,8 @@ def main(argv: list[str]) -> dict:
         else:
             overrides.append(a)
     cli.check_group_overrides(overrides)
-    flat = _cfg(*overrides)
-    uneven = _cfg("terrain=uneven", *overrides)
+    flat = compose_cfg(*overrides)
+    uneven = compose_cfg("terrain=uneven", *overrides)
     n, steps = opts["robots"], opts["steps"]
     out: dict = {}
     stages = [

@@ -74,16 +74,24 @@ class Runner(OnPolicyRunner):
         return self.wall_s_before + time.time() - self._t0
 
     def save(self, path: str, infos: dict | None = None) -> None:
-        """Write the checkpoint atomically: to ``<path>.tmp``, then renamed, so a save cut
-        short (a signal, a full disk) leaves the previous checkpoints and no half file that
-        resume=auto would pick up. The temp name does not match ``model_<it>.pt``."""
+        """rsl-rl's checkpoint, plus wall time and commits, written atomically.
+
+        Written to ``<path>.tmp`` and renamed, so a save cut short (a signal, a full disk)
+        leaves the previous checkpoints and no half file that resume=auto would pick up.
+        The temp name does not match ``model_<it>.pt``. The logger (an upload, for wandb)
+        sees only the final path.
+        """
+        saved = self.alg.save()
+        saved["iter"] = self.current_learning_iteration
+        saved["infos"] = {**(infos or {}), "wall_s_total": self.wall_s_total, "commits": self.commits}
         tmp = f"{path}.tmp"
         try:
-            super().save(tmp, {**(infos or {}), "wall_s_total": self.wall_s_total, "commits": self.commits})
+            torch.save(saved, tmp)
             os.replace(tmp, path)
         finally:
             with contextlib.suppress(FileNotFoundError):
                 os.remove(tmp)
+        self.logger.save_model(path, self.current_learning_iteration)
 
     def load(self, path: str, *args, **kwargs) -> dict:
         infos = super().load(path, *args, **kwargs) or {}
@@ -101,16 +109,15 @@ class Runner(OnPolicyRunner):
             self.logger.bar = None
 
 
-@contextlib.contextmanager
-def signals_ignored(signums=(signal.SIGINT, signal.SIGTERM)):
-    """Ignore ``signums`` inside the block (restored after): a second Ctrl-C, or the SIGTERM a
-    ``timeout`` sends to the whole process group, must not cut the interrupt save short."""
-    before = {s: signal.signal(s, signal.SIG_IGN) for s in signums}
-    try:
-        yield
-    finally:
-        for s, handler in before.items():
-            signal.signal(s, handler)
+def interrupt_once(signum, frame) -> None:
+    """Handler for SIGINT and SIGTERM: raise KeyboardInterrupt once, then ignore both.
+
+    ``timeout -s TERM`` signals the whole process group, and a user may press Ctrl-C twice;
+    a second signal must not cut short the checkpoint save or the workers' shutdown.
+    """
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_IGN)
+    raise KeyboardInterrupt
 
 
 CKPT = re.compile(r"model_(\d+)\.pt$")

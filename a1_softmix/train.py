@@ -24,7 +24,7 @@ from a1_softmix import cli
 from a1_softmix.config import batch_spec, register_configs, validate
 from a1_softmix.control.stack import ConfigError, ControllerStack
 from a1_softmix.envs.vecenv import A1VecEnv
-from a1_softmix.runner import Runner, WeightsCSV, checkpoints, signals_ignored
+from a1_softmix.runner import Runner, WeightsCSV, checkpoints, interrupt_once
 
 register_configs()
 
@@ -62,10 +62,6 @@ def resolve_resume(cfg, run_dir: Path) -> Path | None:
     return p
 
 
-def _sigterm_as_interrupt(*_):
-    raise KeyboardInterrupt
-
-
 @hydra.main(config_path="../conf", config_name="config", version_base="1.3")
 @cli.one_line_errors
 def main(cfg) -> dict | None:
@@ -91,7 +87,8 @@ def main(cfg) -> dict | None:
     torch.set_num_threads(cfg.train.torch_threads)
     torch.manual_seed(cfg.seed)
     np.random.seed(cfg.seed)
-    signal.signal(signal.SIGTERM, _sigterm_as_interrupt)
+    signal.signal(signal.SIGINT, interrupt_once)  # SIGTERM too: saves and exits like Ctrl-C
+    signal.signal(signal.SIGTERM, interrupt_once)
     spec = batch_spec(cfg, cfg.env.num_envs, cfg.seed, "none")
     weight_names = list(ControllerStack(spec.controller, 1, spec.sim.dt).weights())
     env = A1VecEnv(spec, cfg.env.num_workers, OmegaConf.to_container(cfg, resolve=True),
@@ -112,8 +109,7 @@ def main(cfg) -> dict | None:
             runner.learn_with_bar(cfg.train.max_iterations)
         except KeyboardInterrupt:
             path = run_dir / f"model_{runner.current_learning_iteration}.pt"
-            with signals_ignored():
-                runner.save(str(path))
+            runner.save(str(path))  # further signals are ignored from here on (interrupt_once)
             print(f"\ninterrupted: saved {path}; rerun the same command to resume")
             raise SystemExit(130)
         wall = time.time() - t0

@@ -14,12 +14,17 @@ from __future__ import annotations
 import argparse
 import collections
 import json
+import sys
+import time
+from pathlib import Path
 
 import numpy as np
 import torch
 
+from a1_softmix import cli
 from a1_softmix.sim.bullet import pb
-from experiments.render import make_cfg, one_robot_rollout, policy_dt
+from experiments.render import make_cfg
+from experiments.rollout import one_robot_rollout, policy_dt
 
 SETTLE_S = 1.0  # distance is measured from here on
 
@@ -61,10 +66,18 @@ def main(argv: list[str] | None = None) -> dict:
     ap.add_argument("--controller", default="proposed")
     ap.add_argument("--seconds", type=float, default=5.0)
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--out", type=Path, default=None, help="also write the JSON here, with its setup")
     a = ap.parse_args(argv)
     torch.set_num_threads(1)
     out = check(make_cfg(a.task, a.terrain, a.controller), a.checkpoint, a.seconds, a.seed)
     print(json.dumps(out, indent=1))
+    if a.out is not None:
+        argv_used = argv if argv is not None else sys.argv[1:]
+        setup = {"command": "python -m experiments.contact_check " + " ".join(argv_used),
+                 "commit": cli.git_commit(), "checkpoint": a.checkpoint, "seed": a.seed,
+                 "date": time.strftime("%Y-%m-%d %H:%M")}
+        a.out.parent.mkdir(parents=True, exist_ok=True)
+        a.out.write_text(json.dumps({**out, "setup": setup}, indent=1) + "\n")
     return out
 
 

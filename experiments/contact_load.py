@@ -14,7 +14,8 @@ ratios hold on a busy machine:
   lowest link z shows what the plane at 0 was still catching.
 
 Per case: robot substeps/s (contact queries excluded), ground contact points per robot
-per policy step, and the lowest point of any link [m] (its AABB bottom).
+per policy step (read once per policy step, after its last substep), and the lowest
+point any link reached [m] (its AABB bottom, read at the same moments).
 """
 
 from __future__ import annotations
@@ -30,7 +31,7 @@ import numpy as np
 import torch
 
 from a1_softmix import cli
-from a1_softmix.bench import _cfg
+from a1_softmix.bench import compose_cfg
 from a1_softmix.config import batch_spec
 from a1_softmix.envs.batch import RobotBatch, allocate
 from a1_softmix.sim.bullet import pb
@@ -41,7 +42,7 @@ CASES = {"flat": ["terrain=flat"], "uneven": ["terrain=uneven"], "uneven_low_pla
 def measure(overrides: list[str], robots: int, steps: int, amp: float, plane_z: float | None,
             seed: int = 0) -> dict:
     """One case: rate [robot substeps/s], contacts per robot-step, lowest link z [m]."""
-    spec = batch_spec(_cfg(*overrides), robots, seed)
+    spec = batch_spec(compose_cfg(*overrides), robots, seed)
     buffers = allocate(spec)
     batch = RobotBatch(spec, 0, robots, buffers)
     worlds = [w for w, _ in batch.worlds]
@@ -85,12 +86,13 @@ def main(argv: list[str] | None = None) -> dict:
     torch.set_num_threads(1)
     out = {}
     for amp in a.amps:
-        for name, overrides in CASES.items():
-            plane_z = a.low_plane_z if name == "uneven_low_plane" else None
-            out[f"{name} amp={amp}"] = measure(overrides, a.robots, a.steps, amp, plane_z, a.seed)
-        flat = out[f"flat amp={amp}"]["substeps_per_s"]
-        for name in ("uneven", "uneven_low_plane"):
-            out[f"{name} amp={amp}"]["over_flat"] = round(out[f"{name} amp={amp}"]["substeps_per_s"] / flat, 3)
+        cases = {name: measure(overrides, a.robots, a.steps, amp,
+                               a.low_plane_z if name == "uneven_low_plane" else None, a.seed)
+                 for name, overrides in CASES.items()}
+        for name, case in cases.items():
+            if name != "flat":
+                case["over_flat"] = round(case["substeps_per_s"] / cases["flat"]["substeps_per_s"], 3)
+            out[f"{name} amp={amp}"] = case
     print(json.dumps(out, indent=1))
     if a.out is not None:
         setup = {"command": "python -m experiments.contact_load " + " ".join(argv if argv is not None else sys.argv[1:]),

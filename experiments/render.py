@@ -13,20 +13,15 @@ from __future__ import annotations
 
 import argparse
 from pathlib import Path
-from typing import Callable
 
 import imageio
 import numpy as np
 import torch
 from hydra import compose, initialize_config_dir
-from omegaconf import OmegaConf
 
-from a1_softmix.config import CONF_DIR, batch_spec, register_configs
-from a1_softmix.control.stack import ControllerStack
-from a1_softmix.envs.batch import RobotBatch, allocate
-from a1_softmix.observations import OBS_DIM
-from a1_softmix.policy import load_policy
+from a1_softmix.config import CONF_DIR, register_configs
 from a1_softmix.sim.bullet import pb
+from experiments.rollout import one_robot_rollout, policy_dt
 
 WIDTH, HEIGHT = 320, 240
 
@@ -48,45 +43,6 @@ def camera_image(client: int, target, yaw: float, distance: float = 1.2, pitch: 
     _, _, rgba, _, _ = pb.getCameraImage(WIDTH, HEIGHT, view, proj, renderer=pb.ER_TINY_RENDERER,
                                          physicsClientId=client)
     return np.asarray(rgba, dtype=np.uint8).reshape(HEIGHT, WIDTH, 4)[:, :, :3]
-
-
-def one_robot_rollout(cfg, checkpoint: str | None, seconds: float, seed: int,
-                      on_step: Callable[[int, int, int], None], command: list[float] | None = None) -> int:
-    """Drive one robot for ``seconds`` with deterministic policy actions (none for the MPC).
-
-    After every policy step k, calls ``on_step(k, client, body)`` with the robot's PyBullet
-    client and body id. Returns the episode length at the end, in policy steps: smaller
-    than the steps simulated when the robot fell and was reset.
-    """
-    spec = batch_spec(cfg, 1, seed, cfg.ablation)
-    if command is not None:  # one fixed command, as evaluate's eval.command does
-        spec.task.commands = {k: [float(v), float(v)] for k, v in zip(("vx", "vy", "wz"), command)}
-    stack = ControllerStack(spec.controller, 1, spec.sim.dt, cfg.ablation)
-    policy = None
-    if stack.action_dim > 0:
-        if not checkpoint:
-            raise SystemExit(f"controller={cfg.controller.name} needs --checkpoint (policy.pt or model_<it>.pt)")
-        actor_cfg = OmegaConf.to_container(cfg.train.actor, resolve=True)
-        policy = load_policy(checkpoint, OBS_DIM, stack.action_dim, actor_cfg)
-    buffers = allocate(spec)
-    batch = RobotBatch(spec, 0, 1, buffers)
-    world = batch.worlds[0][0]
-    steps = max(1, int(round(seconds / policy_dt(cfg))))
-    try:
-        batch.reset_all()
-        for k in range(steps):
-            if policy is not None:
-                buffers["action"][:] = policy(buffers["obs"])
-            batch.step()
-            on_step(k, world.client, world.bodies[0])
-        return int(batch.buf["ep_len"][0])
-    finally:
-        batch.close()
-
-
-def policy_dt(cfg) -> float:
-    """Seconds per policy step: physics dt x decimation."""
-    return float(cfg.env.sim.dt) * int(cfg.env.sim.decimation)
 
 
 def render(cfg, checkpoint: str | None, out: Path, seconds: float, seed: int = 0,

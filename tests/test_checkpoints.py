@@ -9,7 +9,7 @@ import time
 import pytest
 import torch
 
-from a1_softmix.runner import Runner, checkpoints, signals_ignored
+from a1_softmix.runner import Runner, checkpoints, interrupt_once
 
 
 class _Alg:
@@ -18,8 +18,11 @@ class _Alg:
 
 
 class _Logger:
+    def __init__(self):
+        self.saved = []
+
     def save_model(self, path, it):
-        pass
+        self.saved.append((path, it))
 
 
 def _runner(it: int) -> Runner:
@@ -31,7 +34,9 @@ def _runner(it: int) -> Runner:
 
 
 def test_a_save_round_trips_with_wall_time_and_commits(tmp_path):
-    _runner(7).save(str(tmp_path / "model_7.pt"))
+    r = _runner(7)
+    r.save(str(tmp_path / "model_7.pt"))
+    assert r.logger.saved == [(str(tmp_path / "model_7.pt"), 7)]  # the final name, not the temp one
     saved = torch.load(tmp_path / "model_7.pt", weights_only=False)
     assert saved["iter"] == 7 and saved["infos"]["commits"] == ["abc1234"]
     assert saved["infos"]["wall_s_total"] >= 12.5
@@ -55,19 +60,30 @@ def test_a_save_cut_short_leaves_the_old_checkpoints_and_no_half_file(tmp_path, 
     assert (tmp_path / "model_4.pt").read_bytes() == before
 
 
-def test_signals_inside_the_interrupt_save_are_ignored_then_restored():
-    def as_interrupt(*_):
-        raise KeyboardInterrupt
-
-    old = signal.signal(signal.SIGTERM, as_interrupt)
+def test_the_first_signal_interrupts_and_later_ones_are_ignored():
+    """train.py's handler: `timeout -s TERM` hits the whole group, and people press Ctrl-C twice."""
+    old = {s: signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM)}
     try:
-        with signals_ignored():
-            os.kill(os.getpid(), signal.SIGTERM)  # e.g. `timeout -s TERM` hitting the group
-            os.kill(os.getpid(), signal.SIGINT)
-            time.sleep(0.01)
-        assert signal.getsignal(signal.SIGTERM) is as_interrupt
+        signal.signal(signal.SIGINT, interrupt_once)
+        signal.signal(signal.SIGTERM, interrupt_once)
         with pytest.raises(KeyboardInterrupt):
             os.kill(os.getpid(), signal.SIGTERM)
             time.sleep(0.01)
+        assert signal.getsignal(signal.SIGINT) == signal.SIG_IGN
+        assert signal.getsignal(signal.SIGTERM) == signal.SIG_IGN
+        os.kill(os.getpid(), signal.SIGTERM)  # while the checkpoint is written: nothing happens
+        os.kill(os.getpid(), signal.SIGINT)
+        time.sleep(0.01)
     finally:
-        signal.signal(signal.SIGTERM, old)
+        for s, handler in old.items():
+            signal.signal(s, handler)
+
+
+def test_train_installs_the_handler_for_both_signals():
+    import inspect
+
+    from a1_softmix import train
+
+    src = inspect.getsource(train.main)
+    assert "signal.signal(signal.SIGINT, interrupt_once)" in src
+    assert "signal.signal(signal.SIGTERM, interrupt_once)" in src

@@ -35,7 +35,7 @@ def test_train_writes_checkpoints_policy_weights_and_summary(trained):
     assert header == "env_step,joint_position,ik,torque,pd"
     summary = json.loads((d / "summary.json").read_text())
     assert summary["iterations"] == 2 and summary["scale"] == "smoke"
-    assert 0.0 < summary["final_action_std"] < 5.0  # the actor's exploration std, read back
+    assert abs(summary["final_action_std"] - 0.5) < 0.1  # train.actor.init_std, two updates later
 
 
 def test_action_std_reads_a_scalar_or_a_log_std():
@@ -156,7 +156,7 @@ def test_evaluate_with_a_missing_or_broken_checkpoint_fails_in_one_line(tmp_path
         assert len(lines) == 1 and f"checkpoint={ckpt}" in lines[0] and msg in lines[0], r.stderr
 
 
-def test_ctrl_c_saves_a_checkpoint_and_leaves_no_worker_behind(tmp_path):
+def test_ctrl_c_saves_a_whole_checkpoint_despite_a_second_signal_and_leaves_no_worker_behind(tmp_path):
     import os
     import signal
     import subprocess
@@ -179,10 +179,16 @@ def test_ctrl_c_saves_a_checkpoint_and_leaves_no_worker_behind(tmp_path):
     assert len([c for c in children if "python" in c.name()]) >= 2  # the two workers
     time.sleep(2)
     p.send_signal(signal.SIGINT)
+    time.sleep(0.05)
+    p.send_signal(signal.SIGTERM)  # a second signal, as `timeout` sends to the group: ignored
     out, err = p.communicate(timeout=60)
     assert p.returncode == 130, err[-2000:]
     assert "interrupted: saved" in out
     saved = Path(out.split("interrupted: saved ")[1].split(";")[0])
     assert saved.parent == run and saved.exists()
+    import torch
+
+    assert torch.load(saved, weights_only=False)["iter"] >= 0  # whole, not cut short
+    assert not list(run.glob("*.tmp"))
     time.sleep(0.5)
     assert [c.pid for c in children if c.is_running() and c.status() != psutil.STATUS_ZOMBIE] == []

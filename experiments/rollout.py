@@ -1,0 +1,53 @@
+"""One robot driven by a policy (or the MPC), for the scripts that look at a single robot:
+render (GIFs) and contact_check (contacts, penetration, real travel)."""
+
+from __future__ import annotations
+
+from typing import Callable
+
+from omegaconf import OmegaConf
+
+from a1_softmix.config import batch_spec
+from a1_softmix.control.stack import ControllerStack
+from a1_softmix.envs.batch import RobotBatch, allocate
+from a1_softmix.observations import OBS_DIM
+from a1_softmix.policy import load_policy
+
+
+def one_robot_rollout(cfg, checkpoint: str | None, seconds: float, seed: int,
+                      on_step: Callable[[int, int, int], None], command: list[float] | None = None) -> int:
+    """Drive one robot for ``seconds`` with deterministic policy actions (none for the MPC).
+
+    After every policy step k, calls ``on_step(k, client, body)`` with the robot's PyBullet
+    client and body id. Returns the episode length at the end, in policy steps: smaller
+    than the steps simulated when the robot fell and was reset.
+    """
+    spec = batch_spec(cfg, 1, seed, cfg.ablation)
+    if command is not None:  # one fixed command, as evaluate's eval.command does
+        spec.task.commands = {k: [float(v), float(v)] for k, v in zip(("vx", "vy", "wz"), command)}
+    stack = ControllerStack(spec.controller, 1, spec.sim.dt, cfg.ablation)
+    policy = None
+    if stack.action_dim > 0:
+        if not checkpoint:
+            raise SystemExit(f"controller={cfg.controller.name} needs --checkpoint (policy.pt or model_<it>.pt)")
+        actor_cfg = OmegaConf.to_container(cfg.train.actor, resolve=True)
+        policy = load_policy(checkpoint, OBS_DIM, stack.action_dim, actor_cfg)
+    buffers = allocate(spec)
+    batch = RobotBatch(spec, 0, 1, buffers)
+    world = batch.worlds[0][0]
+    steps = max(1, int(round(seconds / policy_dt(cfg))))
+    try:
+        batch.reset_all()
+        for k in range(steps):
+            if policy is not None:
+                buffers["action"][:] = policy(buffers["obs"])
+            batch.step()
+            on_step(k, world.client, world.bodies[0])
+        return int(batch.buf["ep_len"][0])
+    finally:
+        batch.close()
+
+
+def policy_dt(cfg) -> float:
+    """Seconds per policy step: physics dt x decimation."""
+    return float(cfg.env.sim.dt) * int(cfg.env.sim.decimation)
