@@ -1,0 +1,117 @@
+task:
+  name: velocity
+  commands:
+    vx:
+    - 0.3
+    - 1.6
+    vy:
+    - -0.5
+    - 0.5
+    wz:
+    - -0.5
+    - 0.5
+  rewards:
+    track_lin_vel_xy_exp:
+      weight: 2.0
+      sigma_sq: 0.4
+    track_ang_vel_z_exp:
+      weight: 1.0
+      sigma_sq: 0.4
+    lin_vel_z_sq:
+      weight: -0.02
+    torque_sq:
+      weight: -2.5e-05
+  clip_at_zero: false
+  episode_s: 20.0
+  max_tilt_deg: 90.0
+terrain:
+  name: uneven
+  friction: 10.0
+  restitution: 0.0
+  uneven: true
+  height_range: 0.05
+  grid: 0.2
+  margin: 35.0
+  seed: 0
+  clip_to_plane: true
+controller:
+  name: hybrid
+  mix: sum
+  granularity: robot
+  trainable: true
+  pd:
+    kp: 55.0
+    kd: 2.0
+  members:
+    joint_position: {}
+    torque: {}
+env:
+  num_envs: 256
+  num_workers: 1
+  sim:
+    dt: 0.005
+    decimation: 4
+    spacing: 1.5
+    robots_per_world: 16
+    solver_iterations: 20
+    visual_shapes: false
+  reset_noise:
+    joint_pos: 0.05
+    yaw: 0.2
+    height: 0.02
+  worker_timeout_s: 120.0
+train:
+  max_iterations: 2000
+  num_steps_per_env: 24
+  save_interval: 50
+  torch_threads: 1
+  weights_every_steps: 100
+  export: jit
+  algorithm:
+    class_name: PPO
+    num_learning_epochs: 5
+    num_mini_batches: 4
+    clip_param: 0.2
+    gamma: 0.99
+    lam: 0.95
+    value_loss_coef: 1.0
+    entropy_coef: 0.01
+    learning_rate: 0.001
+    max_grad_norm: 1.0
+    use_clipped_value_loss: true
+    schedule: adaptive
+    desired_kl: 0.01
+  actor:
+    class_name: MLPModel
+    hidden_dims:
+    - 256
+    - 128
+    - 64
+    activation: elu
+    obs_normalization: true
+    distribution_cfg:
+      class_name: GaussianDistribution
+      init_std: 0.5
+      std_type: scalar
+  critic:
+    class_name: MLPModel
+    hidden_dims:
+    - 256
+    - 128
+    - 64
+    activation: elu
+    obs_normalization: true
+eval:
+  num_envs: 64
+  num_workers: 2
+  seed: 12345
+  command: null
+  traces: true
+  episode_s: null
+  redo: false
+scale: paper
+seed: 1
+resume: auto
+checkpoint: null
+ablation: none
+run_name: ${task.name}_${terrain.name}_${controller.name}
