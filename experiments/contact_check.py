@@ -14,8 +14,6 @@ from __future__ import annotations
 import argparse
 import collections
 import json
-import sys
-import time
 from pathlib import Path
 
 import numpy as np
@@ -72,12 +70,7 @@ def main(argv: list[str] | None = None) -> dict:
     out = check(make_cfg(a.task, a.terrain, a.controller), a.checkpoint, a.seconds, a.seed)
     print(json.dumps(out, indent=1))
     if a.out is not None:
-        argv_used = argv if argv is not None else sys.argv[1:]
-        setup = {"command": "python -m experiments.contact_check " + " ".join(argv_used),
-                 "commit": cli.git_commit(), "checkpoint": a.checkpoint, "seed": a.seed,
-                 "date": time.strftime("%Y-%m-%d %H:%M")}
-        a.out.parent.mkdir(parents=True, exist_ok=True)
-        a.out.write_text(json.dumps({**out, "setup": setup}, indent=1) + "\n")
+        cli.write_with_setup(a.out, out, "experiments.contact_check", argv, checkpoint=a.checkpoint, seed=a.seed)
     return out
 
 

@@ -23,7 +23,6 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import sys
 import time
 from pathlib import Path
 
@@ -95,10 +94,8 @@ def main(argv: list[str] | None = None) -> dict:
             out[f"{name} amp={amp}"] = case
     print(json.dumps(out, indent=1))
     if a.out is not None:
-        setup = {"command": "python -m experiments.contact_load " + " ".join(argv if argv is not None else sys.argv[1:]),
-                 "commit": cli.git_commit(), "robots": a.robots, "steps": a.steps, "seed": a.seed,
-                 "date": time.strftime("%Y-%m-%d %H:%M"), "load_avg_at_end": os.getloadavg()[0]}
-        a.out.write_text(json.dumps({**out, "setup": setup}, indent=1) + "\n")
+        cli.write_with_setup(a.out, out, "experiments.contact_load", argv, robots=a.robots, steps=a.steps,
+                             seed=a.seed, load_avg_at_end=os.getloadavg()[0])
     return out
 
 
