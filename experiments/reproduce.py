@@ -37,7 +37,7 @@ def stages(scale: str, out: Path) -> list[Stage]:
         Stage("train joint-PD baseline (velocity, flat)",
               ["-m", "a1_softmix.train", "+task=velocity", "controller=joint_pd", s], 1.0),
         Stage("train Table III policies (velocity x flat,uneven x proposed,hybrid)",
-              [*train, "+experiment=table3", s], 8.0),  # an uneven iteration is ~4x a flat one (results/STATUS.md)
+              [*train, "+experiment=table3", s], 9.0),  # an uneven run is ~3.5x a flat one: 6.4 s/it alone (results/STATUS.md)
         Stage("train Table IV policies (dash x flat x proposed,hybrid,position_only)",
               [*train, "+experiment=table4", s], 3.0),
         Stage("evaluate Table III policies", [*evaluate, "+experiment=table3", s], 0.15),
