@@ -47,7 +47,7 @@ controller:
     torque: {}
 env:
   num_envs: 256
-  num_workers: 1
+  num_workers: 2
   sim:
     dt: 0.005
     decimation: 4
@@ -64,7 +64,7 @@ train:
   max_iterations: 2000
   num_steps_per_env: 24
   save_interval: 50
-  torch_threads: 1
+  torch_threads: 2
   weights_every_steps: 100
   export: jit
   algorithm:
