@@ -10,7 +10,7 @@ from pathlib import Path
 from a1_softmix.config import CONF_DIR, group_options
 from a1_softmix.control.stack import ConfigError
 
-CHECKED_GROUPS = ("task", "terrain", "controller", "scale", "env", "train", "eval", "experiment")
+CHECKED_GROUPS = ("task", "terrain", "controller", "actuator", "scale", "env", "train", "eval", "experiment")
 
 
 def check_group_overrides(argv: list[str]) -> None:

@@ -16,6 +16,7 @@ from omegaconf import MISSING, OmegaConf
 
 from a1_softmix.control.stack import ABLATIONS, ConfigError, ControllerStack, StackConfig
 from a1_softmix.envs.batch import BatchSpec, ResetNoise
+from a1_softmix.sim.actuator import Actuator, ActuatorConfig
 from a1_softmix.sim.terrain import TerrainConfig
 from a1_softmix.sim.world import SimConfig
 from a1_softmix.tasks.task import Task, TaskConfig
@@ -34,6 +35,7 @@ class EnvConfig:
 
 @dataclass
 class TrainConfig:
+    recipe: str = "legged_gym"  # the conf/train/<recipe>.yaml a run was trained with (checked on resume)
     max_iterations: int = 2000
     num_steps_per_env: int = 24
     save_interval: int = 50
@@ -61,6 +63,7 @@ class Config:
     task: TaskConfig = MISSING
     terrain: TerrainConfig = field(default_factory=TerrainConfig)
     controller: StackConfig = field(default_factory=StackConfig)
+    actuator: ActuatorConfig = field(default_factory=ActuatorConfig)
     env: EnvConfig = field(default_factory=EnvConfig)
     train: TrainConfig = field(default_factory=TrainConfig)
     eval: EvalConfig = field(default_factory=EvalConfig)
@@ -120,6 +123,7 @@ def validate(cfg, num_envs: int | None = None) -> None:
     if cfg.eval.command is not None and len(cfg.eval.command) != 3:
         raise ConfigError(f"eval.command={list(cfg.eval.command)}: give [vx, vy, wz]")
     Task(cfg.task)  # reward terms and command ranges
+    Actuator(cfg.actuator)  # positive, finite limits
     ControllerStack(cfg.controller, 1, sim.dt, cfg.ablation)  # names, kinds, gains
 
 
@@ -133,6 +137,7 @@ def batch_spec(cfg, num_envs: int, seed: int, ablation: str = "none") -> BatchSp
         terrain=to_obj(cfg.terrain),
         task=to_obj(cfg.task),
         controller=to_obj(cfg.controller),
+        actuator=to_obj(cfg.actuator),
         reset_noise=to_obj(cfg.env.reset_noise),
         ablation=ablation,
     )

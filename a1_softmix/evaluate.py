@@ -23,7 +23,7 @@ import torch
 from hydra.core.hydra_config import HydraConfig
 from omegaconf import OmegaConf
 
-from a1_softmix import cli, robot
+from a1_softmix import cli, robot, sanity
 from a1_softmix.config import batch_spec, register_configs, validate
 from a1_softmix.control.stack import ConfigError, ControllerStack
 from a1_softmix.envs.pool import RobotPool
@@ -31,6 +31,7 @@ from a1_softmix.metrics import air_times, first_episode_mask, rmse, running_air_
 from a1_softmix.observations import OBS_DIM
 from a1_softmix.policy import load_policy
 from a1_softmix.runner import progress_bar
+from a1_softmix.sim.actuator import Actuator
 
 register_configs()
 
@@ -65,7 +66,8 @@ def overrides_from_checkpoint(argv: list[str]) -> list[str]:
 
 def fingerprint(cfg, ckpt: Path | None) -> str:
     """Hash of everything an evaluation's numbers depend on (config and policy file)."""
-    parts = {k: OmegaConf.to_container(cfg[k], resolve=True) for k in ("task", "terrain", "controller", "env")}
+    parts = {k: OmegaConf.to_container(cfg[k], resolve=True)
+             for k in ("task", "terrain", "controller", "actuator", "env")}
     parts["eval"] = {k: v for k, v in OmegaConf.to_container(cfg.eval, resolve=True).items() if k != "redo"}
     parts["ablation"] = cfg.ablation
     if ckpt is not None:
@@ -86,13 +88,14 @@ def run_protocol(cfg, policy, out_dir: Path) -> dict:
         task.episode_s = float(cfg.eval.episode_s)
     spec = batch_spec(cfg, cfg.eval.num_envs, cfg.eval.seed, cfg.ablation)
     spec.task = task
+    spec.sanity = True
     n = spec.num_total
     weight_names = list(ControllerStack(spec.controller, 1, spec.sim.dt, cfg.ablation).weights())
     dt = spec.sim.dt * spec.sim.decimation
     T = int(round(task.episode_s / dt))
     pool = RobotPool(spec, min(cfg.eval.num_workers, n), cfg.env.worker_timeout_s)
     b = pool.buffers
-    rec = {k: [] for k in ("reward", "done", "terminated", "lin", "ang", "contact", "weights")}
+    rec = {k: [] for k in ("reward", "done", "terminated", "lin", "ang", "contact", "weights", "sanity")}
     t0 = time.time()
     try:
         pool.reset()
@@ -108,6 +111,7 @@ def run_protocol(cfg, policy, out_dir: Path) -> dict:
             rec["ang"].append(b["ang_vel_b"].copy())
             rec["contact"].append(b["contact"].copy())
             rec["weights"].append(b["weights"][:, : len(weight_names)].copy())
+            rec["sanity"].append(b["sanity"].copy())
         ctrl = b["ctrl_metrics"].sum(axis=0)
         nonfinite = int(b["nonfinite"].sum())
     finally:
@@ -135,6 +139,9 @@ def run_protocol(cfg, policy, out_dir: Path) -> dict:
         "nonfinite_resets": nonfinite,
         "wall_s": round(wall, 1),
     }
+    motors = Actuator(spec.actuator)
+    metrics["actuator"] = motors.summary()
+    metrics.update(sanity.summarize(R["sanity"], valid, dt, float(motors.peak_power.sum()), motors.velocity_limit))
     stack = ControllerStack(spec.controller, 1, spec.sim.dt, cfg.ablation)
     for j, name in enumerate(stack.metrics()):
         metrics[name] = float(ctrl[j])
@@ -190,7 +197,8 @@ def main(cfg) -> dict:
         "commit": cli.git_commit(), "fingerprint": key,
     })
     (out_dir / "metrics.json").write_text(json.dumps(metrics, indent=2))
-    print(json.dumps({k: metrics[k] for k in ("mean_return", "fall_rate", "vx_rmse", "mean_vx")}))
+    print(json.dumps({k: metrics[k] for k in ("mean_return", "fall_rate", "vx_rmse", "mean_vx", "real_speed_m_s",
+                                              "sanity_violations")}))
     print(f"wrote {out_dir / 'metrics.json'}")
     return metrics
 

@@ -31,8 +31,13 @@ class _ProgressLogger(Logger):
     """Logger whose console output is one tqdm bar: iteration, ETA, mean reward."""
 
     bar: tqdm | None = None
+    times: list[tuple[float, float]]  # (collect_s, learn_s) of each iteration of this session
 
     def log(self, it, *args, **kwargs):  # noqa: D401 - same signature as Logger.log
+        collect = kwargs.get("collect_time", args[2] if len(args) > 2 else None)
+        learn = kwargs.get("learn_time", args[3] if len(args) > 3 else None)
+        if collect is not None and learn is not None:
+            self.times.append((float(collect), float(learn)))
         with contextlib.redirect_stdout(io.StringIO()):
             super().log(it, *args, **kwargs)
         if self.bar is not None:
@@ -51,8 +56,11 @@ class Runner(OnPolicyRunner):
     def __init__(self, env, train_cfg: dict, log_dir: str | None, device: str = "cpu"):
         super().__init__(env, train_cfg, log_dir, device)
         self.logger.__class__ = _ProgressLogger  # same state, quieter console
+        self.logger.times = []
+        self.loadavg_at_start = [round(x, 2) for x in os.getloadavg()]  # 1, 5, 15 min
         self.wall_s_before = 0.0  # training wall time of earlier sessions of this run
         self.commits: list[str] = []  # the code commit of every session of this run, oldest first
+        self.recipe: str | None = train_cfg.get("recipe")  # conf/train/<recipe>.yaml, kept in infos
         self._t0 = time.time()
         # Rollouts run a tiny MLP: one thread, so no idle OpenMP thread spins on a core
         # the physics workers need. The PPO update gets them all back.
@@ -73,6 +81,34 @@ class Runner(OnPolicyRunner):
     def wall_s_total(self) -> float:
         return self.wall_s_before + time.time() - self._t0
 
+    def speed(self, num_workers: int, decimation: int) -> dict:
+        """This session's training speed, from rsl-rl's per-iteration collection and learning
+        times (an iteration's save and logging are not in them).
+
+        ``substeps_per_s``: robot physics substeps per second of collection,
+        num_envs x num_steps_per_env x decimation / collection time.
+        """
+        times = getattr(self.logger, "times", [])
+        collect = [c for c, _ in times]
+        learn = [le for _, le in times]
+        total = [c + le for c, le in times]
+
+        def mean(xs):
+            return round(statistics.fmean(xs), 4) if xs else None
+
+        steps = self.env.num_envs * self.cfg["num_steps_per_env"] * decimation
+        return {
+            "s_per_it": mean(total),
+            "s_per_it_last100": mean(total[-100:]),
+            "collect_s_per_it": mean(collect),
+            "learn_s_per_it": mean(learn),
+            "substeps_per_s": round(steps * len(collect) / sum(collect), 1) if collect and sum(collect) > 0 else None,
+            "num_workers": num_workers,
+            "torch_threads": self._learn_threads,
+            "loadavg_at_start": getattr(self, "loadavg_at_start", None),
+            "iterations_timed": len(times),
+        }
+
     def save(self, path: str, infos: dict | None = None) -> None:
         """rsl-rl's checkpoint, plus wall time and commits, written atomically.
 
@@ -83,7 +119,8 @@ class Runner(OnPolicyRunner):
         """
         saved = self.alg.save()
         saved["iter"] = self.current_learning_iteration
-        saved["infos"] = {**(infos or {}), "wall_s_total": self.wall_s_total, "commits": self.commits}
+        saved["infos"] = {**(infos or {}), "wall_s_total": self.wall_s_total, "commits": self.commits,
+                          "recipe": getattr(self, "recipe", None)}
         tmp = f"{path}.tmp"
         try:
             torch.save(saved, tmp)

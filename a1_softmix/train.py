@@ -39,9 +39,21 @@ def rsl_rl_config(cfg) -> dict:
         "algorithm": t["algorithm"],
         "actor": t["actor"],
         "critic": t["critic"],
+        "recipe": t["recipe"],  # Runner.save records it in the checkpoint's infos
         "logger": "tensorboard",
         "run_name": cfg.run_name,
     }
+
+
+def check_recipe(saved: dict, recipe: str, ckpt) -> None:
+    """A checkpoint resumes only under the training recipe it was saved with (conf/train/).
+
+    Checkpoints from before recipes were recorded count as legged_gym (the only one then).
+    """
+    was = (saved.get("infos") or {}).get("recipe") or "legged_gym"
+    if was != recipe:
+        raise ConfigError(f"train={recipe}: {ckpt} was trained with train={was}; resume it with "
+                          f"train={was}, or start over with resume=false")
 
 
 def resolve_resume(cfg, run_dir: Path) -> Path | None:
@@ -83,6 +95,7 @@ def main(cfg) -> dict | None:
             saved["iter"]
         except Exception as e:  # noqa: BLE001 - any unreadable file is the same error
             raise ConfigError(f"resume: {ckpt} is not a readable rsl-rl checkpoint ({type(e).__name__})") from None
+        check_recipe(saved, cfg.train.recipe, ckpt)
 
     torch.set_num_threads(cfg.train.torch_threads)
     torch.manual_seed(cfg.seed)
@@ -153,6 +166,7 @@ def summarize(cfg, run_dir: Path, runner, wall_s: float) -> dict:
                    f"controller={cfg.controller.name} scale={cfg.scale} seed={cfg.seed}",
         "scale": cfg.scale,
         "seed": cfg.seed,
+        "recipe": cfg.train.recipe,
         "commit": runner.commits[-1],  # the code of the session that finished the run
         "commits_all_sessions": runner.commits,
         "num_envs": cfg.env.num_envs,
@@ -163,6 +177,7 @@ def summarize(cfg, run_dir: Path, runner, wall_s: float) -> dict:
         "final_mean_weights": weights,
         "final_action_std": action_std(runner.alg.save()["actor_state_dict"]),
         "cpu_count": os.cpu_count(),
+        "speed": runner.speed(cfg.env.num_workers, cfg.env.sim.decimation),  # this session's
     }
 
 

@@ -4,8 +4,9 @@ defaults:
   - base_config
   - terrain: flat
   - controller: proposed
+  - actuator: a1_motor
   - env: default
-  - train: ppo
+  - train: isaacgymenvs
   - eval: default
   - scale: paper
   - _self_

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import math
 from pathlib import Path
 
 import pytest
@@ -35,7 +36,13 @@ def test_train_writes_checkpoints_policy_weights_and_summary(trained):
     assert header == "env_step,joint_position,ik,torque,pd"
     summary = json.loads((d / "summary.json").read_text())
     assert summary["iterations"] == 2 and summary["scale"] == "smoke"
-    assert abs(summary["final_action_std"] - 0.5) < 0.1  # train.actor.init_std, two updates later
+    assert abs(summary["final_action_std"] - 1.0) < 0.1  # train.actor.init_std (isaacgymenvs), two updates later
+    speed = summary["speed"]  # every run records its own speed
+    assert speed["iterations_timed"] == 2 and speed["num_workers"] == 1 and speed["torch_threads"] >= 1
+    for k in ("s_per_it", "s_per_it_last100", "collect_s_per_it", "learn_s_per_it", "substeps_per_s"):
+        assert math.isfinite(speed[k]) and speed[k] > 0, (k, speed)
+    assert abs(speed["s_per_it"] - speed["collect_s_per_it"] - speed["learn_s_per_it"]) < 1e-3
+    assert len(speed["loadavg_at_start"]) == 3 and all(math.isfinite(x) and x >= 0 for x in speed["loadavg_at_start"])
 
 
 def test_action_std_reads_a_scalar_or_a_log_std():
@@ -156,7 +163,10 @@ def test_evaluate_with_a_missing_or_broken_checkpoint_fails_in_one_line(tmp_path
         assert len(lines) == 1 and f"checkpoint={ckpt}" in lines[0] and msg in lines[0], r.stderr
 
 
-def test_ctrl_c_saves_a_whole_checkpoint_despite_a_second_signal_and_leaves_no_worker_behind(tmp_path):
+@pytest.mark.parametrize("first", ["SIGINT", "SIGTERM"])
+def test_ctrl_c_saves_a_whole_checkpoint_despite_a_second_signal_and_leaves_no_worker_behind(tmp_path, first):
+    """Signals go to the whole process group, as Ctrl-C and `timeout` send them; the user sees
+    the one "interrupted: saved" line, and no worker's traceback."""
     import os
     import signal
     import subprocess
@@ -170,7 +180,8 @@ def test_ctrl_c_saves_a_whole_checkpoint_despite_a_second_signal_and_leaves_no_w
     env = dict(os.environ, PYTHONPATH=str(ROOT), OMP_NUM_THREADS="1")
     p = subprocess.Popen([sys.executable, "-m", "a1_softmix.train", "+task=velocity", "controller=joint_pd",
                           *SMOKE, "env.num_workers=2", "train.max_iterations=500", "train.save_interval=1000"],
-                         cwd=tmp_path, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+                         cwd=tmp_path, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                         start_new_session=True)  # its own process group: the workers get the signals too
     run = _run_dir(tmp_path, "velocity_flat_joint_pd")
     deadline = time.time() + 240
     while not (run / "model_0.pt").exists() and time.time() < deadline:  # the first save: iteration 0
@@ -178,12 +189,13 @@ def test_ctrl_c_saves_a_whole_checkpoint_despite_a_second_signal_and_leaves_no_w
     children = psutil.Process(p.pid).children(recursive=True)
     assert len([c for c in children if "python" in c.name()]) >= 2  # the two workers
     time.sleep(2)
-    p.send_signal(signal.SIGINT)
+    os.killpg(p.pid, getattr(signal, first))
     time.sleep(0.05)
-    p.send_signal(signal.SIGTERM)  # a second signal, as `timeout` sends to the group: ignored
+    os.killpg(p.pid, signal.SIGTERM)  # a second signal, as `timeout` sends to the group: ignored
     out, err = p.communicate(timeout=60)
     assert p.returncode == 130, err[-2000:]
     assert "interrupted: saved" in out
+    assert "Traceback" not in err and "KeyboardInterrupt" not in err, err[-2000:]
     saved = Path(out.split("interrupted: saved ")[1].split(";")[0])
     assert saved.parent == run and saved.exists()
     import torch

@@ -126,3 +126,47 @@ def test_visual_meshes_change_no_physics():
     with_meshes = _rollout(make_spec("env.sim.visual_shapes=true", num_envs=2), 0, steps=10)
     without = _rollout(make_spec("env.sim.visual_shapes=false", num_envs=2), 0, steps=10)
     np.testing.assert_array_equal(with_meshes["obs"], without["obs"])
+
+
+def _running(procs: list[psutil.Process]) -> list[psutil.Process]:
+    out = []
+    for c in procs:
+        try:
+            if c.is_running() and c.status() != psutil.STATUS_ZOMBIE:
+                out.append(c)
+        except psutil.NoSuchProcess:
+            pass
+    return out
+
+
+def test_workers_of_a_sigkilled_trainer_exit_within_seconds(tmp_path):
+    """SIGKILL runs no cleanup: the workers must notice by themselves (pipe EOF, PDEATHSIG)."""
+    import subprocess
+    import sys
+
+    from tests.conftest import ROOT
+
+    env = dict(os.environ, PYTHONPATH=str(ROOT), OMP_NUM_THREADS="1")
+    cmd = [sys.executable, "-m", "a1_softmix.train", "+task=velocity", "scale=smoke", "env.num_workers=2",
+           "train.max_iterations=1000", "train.save_interval=1000"]
+    p = subprocess.Popen(cmd, cwd=tmp_path, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    trainer, left = psutil.Process(p.pid), []
+    try:
+        deadline, workers = time.time() + 120, []
+        while len(workers) < 2 and time.time() < deadline and p.poll() is None:
+            time.sleep(0.2)
+            # forked, so a worker's command line is the trainer's (the resource tracker's is not)
+            workers = [c for c in trainer.children() if c.cmdline() == trainer.cmdline()]
+        assert len(workers) == 2, "the trainer's workers did not start"
+        time.sleep(1)  # into the rollouts
+        left = trainer.children(recursive=True)  # the workers, the resource tracker, ...
+        p.kill()
+        p.wait(timeout=5)
+        t0 = time.time()
+        while _running(left) and time.time() - t0 < 5:
+            time.sleep(0.05)
+        assert _running(left) == [], "still running 5 s after the trainer's SIGKILL"
+    finally:
+        p.kill()
+        for c in _running(left):
+            c.kill()

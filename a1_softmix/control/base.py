@@ -18,6 +18,7 @@ from typing import Any, ClassVar
 
 import numpy as np
 
+from a1_softmix import robot
 from a1_softmix.sim.state import RobotState
 
 KINDS = ("position", "torque")
@@ -59,6 +60,7 @@ class Controller:
         self.num_envs = num_envs
         self.params = params
         self.dt = dt  # physics time step [s]
+        self.tau_limits = robot.TORQUE_LIMITS  # (12,) [N·m]; the stack sets the actuator's
 
     @property
     def action_dim(self) -> int:

@@ -100,7 +100,10 @@ class _Group:
 class ControllerStack:
     """Builds the members named in a ``StackConfig`` and turns actions into torques."""
 
-    def __init__(self, cfg: StackConfig | Any, num_envs: int, dt: float, ablation: str = "none"):
+    def __init__(self, cfg: StackConfig | Any, num_envs: int, dt: float, ablation: str = "none",
+                 tau_limits: np.ndarray = robot.TORQUE_LIMITS):
+        """tau_limits: (12,) [N·m] the actuator's effort limits; the stack's torque is clipped
+        to them and the torque controller's action spans them."""
         reg = registered()
         members = dict(cfg.members or {})
         _check_choice("controller.mix", cfg.mix, MIXES)
@@ -118,6 +121,7 @@ class ControllerStack:
                 raise ConfigError(f"controller.members.{name}: unknown controller; allowed: {', '.join(sorted(reg))}")
             cls = reg[name]
             self.members[name] = cls(num_envs, _make_params(cls, name, params), dt)
+            self.members[name].tau_limits = np.asarray(tau_limits, dtype=float)
         for name, m in self.members.items():
             if m.kind != "torque" and m.kind not in CONVERTERS:
                 raise ConfigError(
@@ -136,7 +140,7 @@ class ControllerStack:
         dims = [m.action_dim for m in self.members.values()]
         self._splits = np.cumsum(dims + [g.num_logits for g in self._groups()])[:-1]
         self.action_dim = int(sum(dims) + sum(g.num_logits for g in self._groups()))
-        self.tau_limits = robot.TORQUE_LIMITS
+        self.tau_limits = np.asarray(tau_limits, dtype=float)
         self.q_star = np.tile(robot.DEFAULT_JOINT_POS, (num_envs, 1))
 
     def _groups(self) -> list[_Group]:

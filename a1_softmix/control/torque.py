@@ -2,7 +2,8 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
+from typing import Optional
 
 import numpy as np
 
@@ -14,23 +15,25 @@ from a1_softmix.control.base import Controller, register
 class TorqueController(Controller):
     """Action (n, 12) in [-1, 1] -> torque (n, 12) [N·m].
 
-    ``scale`` (per leg: hip, thigh, calf) defaults to the URDF's effort limits
-    (20, 55, 55 N·m), so the action box covers exactly the torques the motors allow.
+    ``scale`` (per leg: hip, thigh, calf) defaults to the actuator's effort limits
+    (``conf/actuator/``: 33.5 N·m on every joint for the A1 motor, 20/55/55 for the URDF's
+    caps), so the action box covers exactly the torques the motors allow.
     """
 
     kind = "torque"
 
     @dataclass
     class Params:
-        scale: list = field(default_factory=lambda: [20.0, 55.0, 55.0])  # [N·m] per leg joint
+        scale: Optional[list] = None  # [N·m] per leg joint; null: the actuator's effort limits
 
     def __init__(self, num_envs, params, dt):
         super().__init__(num_envs, params, dt)
-        self.scale = np.tile(np.asarray(params.scale, dtype=float), robot.NUM_LEGS)
+        given = params.scale
+        self.scale = None if given is None else np.tile(np.asarray(given, dtype=float), robot.NUM_LEGS)
         self.tau = np.zeros((num_envs, robot.NUM_JOINTS))
 
     def process(self, action, state):
-        self.tau = action * self.scale
+        self.tau = action * (self.tau_limits if self.scale is None else self.scale)
 
     def output(self, state):
         return self.tau

@@ -7,13 +7,14 @@ in the pool they are views of one shared-memory block, each worker owning a row 
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
-from a1_softmix import observations, robot
+from a1_softmix import observations, robot, sanity
 from a1_softmix.control.stack import ControllerStack
 from a1_softmix.rotations import rotate_inverse, yaw_quat
+from a1_softmix.sim.actuator import Actuator, ActuatorConfig
 from a1_softmix.sim.state import RobotState
 from a1_softmix.sim.terrain import TerrainConfig
 from a1_softmix.sim.world import SimConfig, World
@@ -40,6 +41,8 @@ class BatchSpec:
     controller: object  # StackConfig or a DictConfig of the same shape
     reset_noise: ResetNoise
     ablation: str = "none"
+    actuator: ActuatorConfig = field(default_factory=ActuatorConfig)
+    sanity: bool = False  # record the physics sanity columns (evaluation; costs link reads)
 
 
 def buffer_spec(spec: BatchSpec) -> dict[str, tuple[tuple, np.dtype]]:
@@ -64,6 +67,7 @@ def buffer_spec(spec: BatchSpec) -> dict[str, tuple[tuple, np.dtype]]:
         "command": ((n, 3), np.float32),  # the command of the (possibly new) episode
         "nonfinite": ((n,), np.int32),  # resets forced by a non-finite state (cumulative)
         "ctrl_metrics": ((n, n_m), np.float64),  # controller counters; sum the rows
+        "sanity": ((n, len(sanity.FIELDS)), np.float64),  # this step's sanity.FIELDS, before any reset
     }
 
 
@@ -83,12 +87,14 @@ class RobotBatch:
         self.max_len = int(round(spec.task.episode_s / self.policy_dt))
         ids = np.arange(lo, hi)
         per = max(1, sim.robots_per_world)
+        self.actuator = Actuator(spec.actuator)
         self.worlds = [
-            (World(ids[a : a + per], spec.num_total, sim, spec.terrain), slice(a, min(a + per, self.n)))
+            (World(ids[a : a + per], spec.num_total, sim, spec.terrain, self.actuator.velocity_limit),
+             slice(a, min(a + per, self.n)))
             for a in range(0, self.n, per)
         ]
         self.spawn = np.concatenate([w.spawn for w, _ in self.worlds])
-        self.stack = ControllerStack(spec.controller, self.n, sim.dt, spec.ablation)
+        self.stack = ControllerStack(spec.controller, self.n, sim.dt, spec.ablation, self.actuator.effort_limit)
         self.task = Task(spec.task)
         self.rngs = [np.random.default_rng([spec.seed, int(i)]) for i in ids]
         self.state = RobotState.zeros(self.n)
@@ -96,6 +102,7 @@ class RobotBatch:
         self.q_hist = np.zeros((self.n, observations.HISTORY, robot.NUM_JOINTS))
         self.ep_sums = np.zeros((self.n, len(self.task.terms)))
         self.tau_sq = np.zeros(self.n)
+        self.sanity = sanity.Recorder(self.n, self.actuator.velocity_limit, sim.dt) if spec.sanity else None
         # On uneven ground start above the highest bump (+2 cm for the joint noise).
         self.spawn_z = robot.STANDING_HEIGHT + (spec.terrain.height_range + 0.02 if spec.terrain.uneven else 0.0)
 
@@ -148,16 +155,23 @@ class RobotBatch:
         st, buf = self.state, self.buf
         self.stack.process(buf["action"], st)
         self.tau_sq[:] = 0.0
+        rec = self.sanity
+        if rec is not None:
+            rec.start()
         for _ in range(self.spec.sim.decimation):
             if self.stack.needs_base_state:
                 self._read_base()
-            tau = self.stack.torque(st)
+            tau = self.actuator.apply(self.stack.torque(st), st.dq)
             self.tau_sq += np.einsum("ij,ij->i", tau, tau)
             for w, sl in self.worlds:
                 w.apply_torques(tau[sl])
                 w.step()
                 w.read_joints(st.q[sl], st.dq[sl])
+            if rec is not None:
+                rec.substep(tau, st.dq)
         st.tau = tau
+        if rec is not None:
+            rec.finish(self.worlds, buf["sanity"])
         self.tau_sq /= self.spec.sim.decimation
         self._read_base()
 

@@ -4,15 +4,19 @@ Transport: one shared-memory block holds every buffer of ``batch.buffer_spec``; 
 parent writes actions into it, sends each worker a one-byte command over a pipe and
 waits for all replies. A worker that dies is noticed through its process sentinel
 within ``timeout_s`` and raises ``WorkerError`` naming it; workers ignore Ctrl-C (the
-parent shuts them down) and exit by themselves when the parent's pipe closes.
+parent shuts them down), die quietly on SIGTERM, and exit by themselves when the parent
+dies, even by SIGKILL (see ``_worker``).
 ``num_workers=0`` runs the same batch in-process on plain arrays.
 """
 
 from __future__ import annotations
 
+import ctypes
 import multiprocessing as mp
 import os
 import signal
+import sys
+import threading
 import traceback
 import weakref
 from multiprocessing import connection, shared_memory
@@ -48,8 +52,38 @@ def _nbytes(spec: BatchSpec) -> int:
     )
 
 
-def _worker(conn, shm_name: str, spec: BatchSpec, lo: int, hi: int) -> None:
+# The parent's end of every pool pipe in this process. A forked worker inherits them all
+# (its own included); held open there, they would keep its recv() from ever seeing EOF
+# when the parent dies, so each worker closes its copies first thing.
+_PARENT_ENDS: weakref.WeakSet = weakref.WeakSet()
+_PR_SET_PDEATHSIG = 1
+
+
+def _die_with_parent(parent_pid: int) -> None:
+    """Have the kernel SIGKILL this process when its parent dies (Linux; elsewhere the pipe's
+    EOF alone ends an idle worker). Once, at start: nothing on the step path."""
+    if sys.platform.startswith("linux"):
+        try:
+            ctypes.CDLL(None, use_errno=True).prctl(_PR_SET_PDEATHSIG, int(signal.SIGKILL), 0, 0, 0)
+        except (OSError, AttributeError):
+            pass
+    if os.getppid() != parent_pid:  # the parent died before prctl took effect
+        os._exit(0)
+
+
+def _worker(conn, shm_name: str, spec: BatchSpec, lo: int, hi: int, parent_pid: int,
+            pdeathsig: bool) -> None:
+    # Ctrl-C reaches the whole process group: the parent saves and then shuts workers down.
+    # SIGTERM (``timeout``, p.terminate()) ends a worker at once and quietly: the default
+    # action, not the parent's KeyboardInterrupt handler inherited through fork (that printed
+    # a traceback per worker), and not ignored (multiprocessing's atexit terminate()s and
+    # then join()s daemon workers without a timeout).
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    for c in list(_PARENT_ENDS):
+        c.close()
+    if pdeathsig:
+        _die_with_parent(parent_pid)
     os.environ.setdefault("OMP_NUM_THREADS", "1")
     shm = shared_memory.SharedMemory(name=shm_name)
     batch = None
@@ -103,10 +137,14 @@ class RobotPool:
         # fork: workers start in ~0.1 s and need no __main__ guard; they never touch
         # torch, and the parent holds no PyBullet client.
         ctx = mp.get_context("fork")
+        # PR_SET_PDEATHSIG fires when the forking *thread* exits: only the main thread (which
+        # lives as long as the process) may arm it; from another thread, EOF alone ends workers.
+        pdeathsig = threading.current_thread() is threading.main_thread()
         for i, (lo, hi) in enumerate(split_rows(spec.num_total, num_workers)):
             parent, child = ctx.Pipe()
-            p = ctx.Process(target=_worker, args=(child, self._shm.name, spec, lo, hi), daemon=True,
-                            name=f"a1-worker-{i}")
+            _PARENT_ENDS.add(parent)
+            p = ctx.Process(target=_worker, args=(child, self._shm.name, spec, lo, hi, os.getpid(), pdeathsig),
+                            daemon=True, name=f"a1-worker-{i}")
             p.start()
             child.close()
             self._procs.append(p)

@@ -51,7 +51,10 @@ class World:
         num_total: int,
         sim: SimConfig,
         terrain: terrain_mod.TerrainConfig,
+        velocity_limit: np.ndarray | None = None,
     ):
+        """velocity_limit: (12,) [rad/s] PyBullet's joint speed clamp (maxJointVelocity) per
+        joint in robot order; None keeps PyBullet's default of 100 rad/s."""
         self.n = len(global_ids)
         self.client = pb.connect(pb.DIRECT)
         c = self.client
@@ -85,6 +88,9 @@ class World:
                 pb.setCollisionFilterGroupMask(
                     b, link, terrain_mod.ROBOT_GROUP, terrain_mod.ROBOT_MASK, physicsClientId=c
                 )
+            if velocity_limit is not None:
+                for j, v in zip(self.joint_ids, velocity_limit):
+                    pb.changeDynamics(b, j, maxJointVelocity=float(v), physicsClientId=c)
             # Disable the default velocity motors so torque control is pure.
             pb.setJointMotorControlArray(
                 b, self.joint_ids, pb.VELOCITY_CONTROL, forces=[0.0] * 12, physicsClientId=c
@@ -168,6 +174,60 @@ class World:
                     + cp[10] * np.asarray(cp[11])
                     + cp[12] * np.asarray(cp[13])
                 )
+
+    def read_sanity(self, rows: np.ndarray) -> None:
+        """Fill the per-step columns of ``sanity.FIELDS`` (rows: (n, F)) that the world knows.
+
+        Pose, mechanical energy (½ m v² + ½ ωᵀIω + m g z over the trunk and every link),
+        the deepest ground contact, the horizontal speed of each toe's contact point in
+        stance, and the ground contacts that are not on a toe. Evaluation only: it reads
+        every link's state, which training does not need.
+        """
+        from a1_softmix.rotations import rotate_inverse
+        from a1_softmix.sanity import COL
+
+        c = self.client
+        if not hasattr(self, "_mass"):
+            links = range(-1, pb.getNumJoints(self.bodies[0], physicsClientId=c))
+            dyn = [pb.getDynamicsInfo(self.bodies[0], j, physicsClientId=c) for j in links]
+            self._mass = np.array([d[0] for d in dyn])  # (L,) [kg], trunk first
+            self._inertia = np.array([d[2] for d in dyn])  # (L, 3) principal [kg m²]
+            self._links = list(range(len(dyn) - 1))
+        toes = self._toe_slot
+        for i, b in enumerate(self.bodies):
+            pos, quat = pb.getBasePositionAndOrientation(b, physicsClientId=c)
+            lin, ang = pb.getBaseVelocity(b, physicsClientId=c)
+            ls = pb.getLinkStates(b, self._links, computeLinkVelocity=1, physicsClientId=c)
+            p = np.array([pos, *[s[0] for s in ls]])
+            q = np.array([quat, *[s[1] for s in ls]])
+            v = np.array([lin, *[s[6] for s in ls]])
+            w = np.array([ang, *[s[7] for s in ls]])
+            w_local = rotate_inverse(q, w)
+            rows[i, COL["energy"]] = float(
+                0.5 * (self._mass * (v**2).sum(1)).sum() + 0.5 * (self._inertia * w_local**2).sum()
+                + robot.GRAVITY * (self._mass * p[:, 2]).sum()
+            )
+            rows[i, COL["x"]], rows[i, COL["y"]] = pos[0], pos[1]
+            deepest, nontoe, toe_point = 0.0, 0, {}
+            cps = pb.getContactPoints(bodyA=b, physicsClientId=c)
+            for cp in cps:
+                deepest = min(deepest, cp[8])
+                link = cp[3]
+                if link in toes:
+                    if link not in toe_point or cp[8] < toe_point[link][8]:
+                        toe_point[link] = cp
+                else:
+                    nontoe += 1
+            slip = 0.0
+            for link, cp in toe_point.items():
+                k = link + 1  # row of this link in p, v, w
+                vc = v[k] + np.cross(w[k], np.asarray(cp[5]) - p[k])  # contact point on the toe
+                slip += float(np.hypot(vc[0], vc[1]))
+            rows[i, COL["penetration"]] = -deepest
+            rows[i, COL["slip_sum"]] = slip
+            rows[i, COL["stance"]] = len(toe_point)
+            rows[i, COL["contacts"]] = len(cps)
+            rows[i, COL["nontoe"]] = nontoe
 
     def close(self) -> None:
         if pb.isConnected(self.client):

@@ -1,5 +1,9 @@
 # @package train
-# rsl-rl 5.5.1 OnPolicyRunner / PPO. Actor and critic: MLP [256, 128, 64], ELU (paper).
+# Recipe "legged_gym": rsl-rl's own PPO defaults (rsl_rl/algorithms/ppo.py, the values
+# legged_gym's LeggedRobotCfgPPO uses), rsl-rl-lib 5.5.1 OnPolicyRunner / PPO.
+# Actor and critic: separate MLPs [256, 128, 64], ELU (the paper's sizes).
+# The settings every run before the isaacgymenvs recipe used (formerly conf/train/ppo.yaml).
+recipe: legged_gym
 max_iterations: 2000
 num_steps_per_env: 24
 save_interval: 50

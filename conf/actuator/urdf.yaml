@@ -1,0 +1,8 @@
+# @package actuator
+# pybullet_data's a1/a1.urdf <limit effort velocity>, as hard caps: what Isaac Gym reads from a
+# URDF (effort clips the drive torque, velocity the joint speed). Full torque at every speed up
+# to the cap: 55 N·m x 28.6 rad/s is 1.6 kW a joint, more than an A1's motor has.
+name: urdf
+effort_limit: [20.0, 55.0, 55.0]        # hip, thigh, calf [N·m]
+velocity_limit: [52.4, 28.6, 28.6]      # [rad/s]
+saturation_effort: null                 # no torque-speed curve

@@ -1,0 +1,176 @@
+"""Actuator models: the DC-motor torque-speed curve, PyBullet's joint speed clamp, and the
+policies and torques that exploited the old physics."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pybullet as pb
+import pytest
+
+from a1_softmix import robot
+from a1_softmix.config import validate
+from a1_softmix.control.stack import ConfigError
+from a1_softmix.envs.batch import RobotBatch, allocate
+from a1_softmix.observations import OBS_DIM
+from a1_softmix.policy import load_policy
+from a1_softmix.sanity import A1_JOINT_SPEED, COL, real_speed
+from a1_softmix.sim.actuator import Actuator, ActuatorConfig, torque_speed_bounds
+from a1_softmix.sim.terrain import TerrainConfig
+from a1_softmix.sim.world import SimConfig, World
+from tests.conftest import make_cfg, make_spec, run_module
+
+FIXTURE = Path(__file__).parent / "fixtures" / "dash_exploit_policy.pt"
+DT = 0.005
+
+
+def _actuator(name: str) -> Actuator:
+    from omegaconf import OmegaConf
+
+    return Actuator(OmegaConf.to_object(make_cfg("+task=velocity", f"actuator={name}").actuator))
+
+
+def test_curve_gives_stall_torque_at_rest_half_at_half_speed_none_at_no_load_speed():
+    sat, vmax, lim = 33.5, 21.0, 33.5
+    w = np.array([0.0, 10.5, 21.0, -10.5, -21.0])
+    lo, hi = torque_speed_bounds(w, sat, vmax, lim)
+    # hi = clip(33.5 (1 - w/21), 0, 33.5); lo = clip(33.5 (-1 - w/21), -33.5, 0)
+    np.testing.assert_allclose(hi, [33.5, 16.75, 0.0, 33.5, 33.5])
+    np.testing.assert_allclose(lo, [-33.5, -33.5, -33.5, -16.75, 0.0])
+
+
+def test_curve_keeps_braking_torque_beyond_no_load_speed_and_clips_to_the_effort_limit():
+    lo, hi = torque_speed_bounds(np.array([0.0, 30.0, -30.0]), 40.0, 20.0, 33.5)
+    np.testing.assert_allclose(hi, [33.5, 0.0, 33.5])  # 40 at rest, capped at 33.5
+    np.testing.assert_allclose(lo, [-33.5, -33.5, 0.0])  # braking against +30 rad/s: full
+
+
+def test_hard_cap_models_pass_the_stack_torque_through():
+    tau = np.full((2, 12), 50.0)
+    for name in ("urdf", "ideal"):
+        assert _actuator(name).apply(tau, np.full((2, 12), 1e3)) is tau
+
+
+def test_a1_motor_peak_power_is_a_quarter_of_stall_torque_times_no_load_speed():
+    np.testing.assert_allclose(_actuator("a1_motor").peak_power, 33.5 * 21.0 / 4)
+
+
+def _hung_robot(act: Actuator) -> World:
+    """One robot whose trunk is held 1 m up by a fixed constraint: legs swing free."""
+    w = World(np.array([0]), 1, SimConfig(), TerrainConfig(), act.velocity_limit)
+    pb.resetBasePositionAndOrientation(w.bodies[0], [0, 0, 1.0], [0, 0, 0, 1], physicsClientId=w.client)
+    pb.createConstraint(w.bodies[0], -1, -1, -1, pb.JOINT_FIXED, [0, 0, 0], [0, 0, 0], [0, 0, 1.0],
+                        physicsClientId=w.client)
+    w.reset_robots([0], [[0, 0, 1.0]], [[0, 0, 0, 1]], robot.DEFAULT_JOINT_POS[None])
+    return w
+
+
+def _drive(act: Actuator, torque_of, steps: int) -> np.ndarray:
+    """(steps, 12) joint speeds of a hung robot under torque_of(dq) through the actuator."""
+    w = _hung_robot(act)
+    q, dq = np.zeros((1, 12)), np.zeros((1, 12))
+    out = []
+    try:
+        for _ in range(steps):
+            tau = act.apply(np.clip(torque_of(dq), -act.effort_limit, act.effort_limit), dq)
+            w.apply_torques(tau)
+            w.step()
+            w.read_joints(q, dq)
+            out.append(dq[0].copy())
+    finally:
+        w.close()
+    return np.array(out)
+
+
+def test_free_thigh_at_full_torque_approaches_and_never_exceeds_its_no_load_speed():
+    act = _actuator("a1_motor")
+    thigh = 1  # FR thigh: 0.9 -> 4.19 rad of travel before its limit
+    full = np.zeros((1, 12))
+    full[0, thigh] = 1e3  # clipped to the effort limit
+    speed = _drive(act, lambda dq: full, steps=24)[:, thigh]  # 0.12 s
+    assert speed.max() <= 21.0 * (1 + 1e-6)
+    assert speed.max() >= 0.9 * 21.0  # the curve's time constant is ~20 ms here
+
+
+@pytest.mark.parametrize("name, passes", [("a1_motor", True), ("urdf", True), ("ideal", False)])
+def test_pushing_each_joint_the_way_it_turns_cannot_pass_the_joint_speed_limit(name, passes):
+    """An adversary: full torque in the direction each joint already turns, for 2 s."""
+    act = _actuator(name)
+    rng = np.random.default_rng(0)
+    kick = rng.choice([-1.0, 1.0], size=(1, 12))
+
+    def along(dq):
+        return np.where(np.abs(dq) > 1e-3, np.sign(dq), kick) * act.effort_limit
+
+    fastest = np.abs(_drive(act, along, steps=400)).max(axis=0)
+    within = bool((fastest <= act.velocity_limit * (1 + 1e-6)).all() and (fastest <= 52.4 * 1.000001).all())
+    real = bool((fastest <= 1.01 * A1_JOINT_SPEED).all())  # what a real A1 could do
+    assert (within and (real or name == "urdf")) == passes, fastest
+    if not passes:
+        assert fastest.max() > 2 * A1_JOINT_SPEED  # the old physics: far past any real motor
+
+
+def _real_speed(*overrides: str, seconds: float = 5.0) -> float:
+    """World-frame speed [m/s] of one robot under the fixture, from the start to its first
+    fall (or the end): a policy that falls at once has not run fast."""
+    from a1_softmix.config import batch_spec
+
+    spec = batch_spec(make_cfg("+task=dash", *overrides), 1, 0)
+    spec.sanity = True
+    buffers = allocate(spec)
+    policy = load_policy(FIXTURE, OBS_DIM, buffers["action"].shape[1], {})
+    batch = RobotBatch(spec, 0, 1, buffers)
+    steps = int(seconds / (spec.sim.dt * spec.sim.decimation))
+    xy, valid = np.zeros((steps, 1, 2)), np.zeros((steps, 1), bool)
+    try:
+        batch.reset_all()
+        alive = True
+        for k in range(steps):
+            buffers["action"][:] = policy(buffers["obs"])
+            batch.step()
+            xy[k, 0] = buffers["sanity"][0, [COL["x"], COL["y"]]]
+            valid[k, 0] = alive
+            alive &= not (buffers["terminated"][0] or buffers["timed_out"][0])
+    finally:
+        batch.close()
+    return float(real_speed(xy, valid, spec.sim.dt * spec.sim.decimation, settle_s=0.0)[0])
+
+
+def test_the_old_10_m_s_dash_policy_cannot_run_faster_than_4_m_s_under_the_default_motors():
+    assert _real_speed() <= 4.0
+
+
+def test_the_old_10_m_s_dash_policy_still_runs_away_under_the_ideal_actuator():
+    assert _real_speed("actuator=ideal") > 8.0  # the fixture is the exploit it stands for
+
+
+def test_default_actuator_is_the_a1_motor_and_the_torque_action_spans_its_limits():
+    from a1_softmix.control.stack import ControllerStack
+
+    spec = make_spec(num_envs=1)
+    assert spec.actuator.name == "a1_motor"
+    act = Actuator(spec.actuator)
+    stack = ControllerStack(spec.controller, 1, DT, tau_limits=act.effort_limit)
+    full = np.zeros((1, stack.action_dim))
+    full[:, stack.action_layout()["torque"]] = 1.0
+    stack.process(full, None)
+    np.testing.assert_allclose(stack.members["torque"].output(None), np.full((1, 12), 33.5))
+
+
+@pytest.mark.parametrize("override, key", [
+    ("actuator.velocity_limit=[0.0,21.0,21.0]", "actuator.velocity_limit"),
+    ("actuator.effort_limit=[33.5,nan,33.5]", "actuator.effort_limit"),
+    ("actuator.saturation_effort=[-1.0,33.5,33.5]", "actuator.saturation_effort"),
+    ("actuator.effort_limit=[33.5,33.5]", "actuator.effort_limit"),
+])
+def test_non_positive_or_non_finite_limits_fail_naming_the_key(override, key):
+    with pytest.raises(ConfigError, match=key.replace(".", r"\.")):
+        validate(make_cfg("+task=velocity", override))
+
+
+def test_unknown_actuator_fails_in_one_line_naming_the_choices(tmp_path):
+    r = run_module("a1_softmix.train", "+task=velocity", "actuator=stepper", cwd=tmp_path, timeout=60)
+    assert r.returncode == 2
+    lines = r.stderr.strip().splitlines()
+    assert lines == ["error: actuator=stepper: unknown actuator; allowed: a1_motor, ideal, urdf"]

@@ -1,0 +1,94 @@
+"""Physics sanity figures: hand-computed traces, energy against physics, and the bounds."""
+
+from __future__ import annotations
+
+import numpy as np
+import pybullet as pb
+
+from a1_softmix import robot
+from a1_softmix.sanity import COL, ENERGY_TOL_J, FIELDS, Recorder, energy_excess, real_speed, violations
+from a1_softmix.sim.terrain import TerrainConfig
+from a1_softmix.sim.world import SimConfig, World
+
+DT = 0.005
+DECIMATION = 4
+
+
+def test_real_speed_is_world_distance_over_time_from_the_settle_time_to_the_last_valid_step():
+    T, dt = 100, 0.02
+    t = np.arange(T) * dt
+    xy = np.zeros((T, 2, 2))
+    xy[:, 0, 0] = 3.0 * t  # 3 m/s along x
+    xy[:, 1, 0], xy[:, 1, 1] = 0.6 * t, 0.8 * t  # 1 m/s diagonally
+    valid = np.ones((T, 2), bool)
+    valid[60:, 1] = False  # robot 1 fell at step 59
+    np.testing.assert_allclose(real_speed(xy, valid, dt, settle_s=0.4), [3.0, 1.0])
+    valid[30:, 1] = False  # less than 0.5 s after settling: no figure
+    assert np.isnan(real_speed(xy, valid, dt, settle_s=0.4)[1])
+
+
+def test_energy_excess_is_gain_minus_motor_work_per_window():
+    energy = np.array([[0.0], [1.0], [3.0], [3.0], [10.0]])  # after steps 0..4
+    work = np.array([[9.0], [0.5], [0.5], [0.0], [2.0]])  # during steps 0..4
+    valid = np.ones((5, 1), bool)
+    # windows of 2 steps from the end of step 0: (0 -> 2) gain 3, work 1 -> +2; (2 -> 4) gain 7, work 2 -> +5
+    np.testing.assert_allclose(energy_excess(energy, work, valid, 2), [2.0, 5.0])
+    valid[4] = False  # the episode ended at step 3: the second window is incomplete
+    np.testing.assert_allclose(energy_excess(energy, work, valid, 2), [2.0])
+
+
+def test_violations_name_each_broken_bound_and_ignore_missing_figures():
+    ok = {"real_speed_m_s": 1.0, "joint_speed_p99_rad_s": 21.0, "penetration_p99_m": 0.005,
+          "energy_excess_max_j": -3.0}
+    assert violations(ok) == []
+    bad = dict(ok, real_speed_m_s=9.7, penetration_p99_m=0.057)
+    assert violations(bad) == ["real_speed_m_s", "penetration_p99_m"]
+    assert violations({"real_speed_m_s": float("nan")}) == []
+
+
+def _motors_off_trace(z0: float, seconds: float):
+    """Sanity rows (steps, F) of one robot released at trunk height z0 with zero torque."""
+    w = World(np.array([0]), 1, SimConfig(), TerrainConfig(), np.full(12, 21.0))
+    w.reset_robots([0], [[0, 0, z0]], [[0, 0, 0, 1]], robot.DEFAULT_JOINT_POS[None])
+    rec = Recorder(1, np.full(12, 21.0), DT)
+    q, dq, rows = np.zeros((1, 12)), np.zeros((1, 12)), []
+    out = np.zeros((1, len(FIELDS)))
+    try:
+        for _ in range(int(round(seconds / (DT * DECIMATION)))):
+            rec.start()
+            for _ in range(DECIMATION):
+                w.apply_torques(np.zeros((1, 12)))
+                w.step()
+                w.read_joints(q, dq)
+                rec.substep(np.zeros((1, 12)), dq)
+            rec.finish([(w, slice(0, 1))], out)
+            rows.append(out[0].copy())
+    finally:
+        w.close()
+    return np.array(rows)
+
+
+def test_mechanical_energy_is_conserved_in_free_fall():
+    """Oracle: no contact and no torque, so kinetic + potential stays constant while the
+    robot falls for 0.2 s (h = g t²/2 = 0.196 m: m g h = 24 J turns kinetic). PyBullet's
+    default link damping (0.04) takes a little: allow 1% of the 24 J."""
+    tr = _motors_off_trace(1.3, 0.2)  # toes reach the ground only after 0.45 s
+    e = tr[:, COL["energy"]]
+    assert np.abs(e - e[0]).max() < 0.01 * 12.458 * robot.GRAVITY**2 * 0.2**2 / 2
+
+
+def test_a_robot_dropped_with_its_motors_off_creates_no_energy_in_any_half_second():
+    tr = _motors_off_trace(robot.STANDING_HEIGHT + 0.3, 4.0)
+    assert tr[:, COL["pos_work"]].max() == 0.0
+    excess = energy_excess(tr[:, [COL["energy"]]], tr[:, [COL["pos_work"]]], np.ones((len(tr), 1), bool), 25)
+    assert excess.max() <= ENERGY_TOL_J
+    e = tr[:, COL["energy"]]
+    assert e[-1] < e[0] - 30.0  # the drop's 0.3 m x m g went into the ground
+
+
+def test_energy_noise_of_a_robot_at_rest_is_far_below_the_audit_tolerance():
+    """The tolerance's derivation (sanity.ENERGY_TOL_J): lying still after the drop, the
+    energy moves by less than a tenth of it from one half second to the next."""
+    tr = _motors_off_trace(robot.STANDING_HEIGHT + 0.3, 5.0)
+    e = tr[-100:, COL["energy"]]  # the last 2 s: at rest
+    assert np.abs(e[25:] - e[:-25]).max() < ENERGY_TOL_J / 10
