@@ -4,7 +4,11 @@ Measured in one run, so the ratios compare like with like on the same machine st
   bare     a minimal single-process loop (Python PD + stepSimulation) over the same
            robots and worlds as the pool, without the controller stack or the task;
   pool1/2  the full env (stack, task, observations) in 1 and 2 worker processes,
-           on flat and on uneven ground;
+           on flat and on uneven ground, with small random actions U(-0.2, 0.2);
+  ideal    pool1 again under actuator=ideal (the pre-motor-model physics): the cost of the
+           default actuator model is actuator_over_ideal;
+  train    2 workers with the actions training samples late in a run: a clipped Gaussian at
+           std 1.5 around a standing policy (mean 0), on both terrains;
   paper    one PPO iteration at paper scale (256 robots x 24 steps), split into
            collection and learning, and the memory of that process tree;
   mpc      the convex MPC: solve time per robot (median, p99) and control steps/s.
@@ -69,12 +73,24 @@ def bare_loop(cfg, n: int, steps: int) -> float:
             w.close()
 
 
-def pool_rate(cfg, n: int, steps: int, workers: int) -> float:
-    """Robot substeps/s of the full env with ``workers`` processes and small random actions."""
+TRAIN_LIKE_STD = 1.5  # action std of late paper-scale trainings (results/STATUS.md: 1.4-2.0)
+
+
+def small_actions(rng, shape):
+    return rng.uniform(-0.2, 0.2, shape)
+
+
+def train_like_actions(rng, shape):
+    """PPO's exploration around a standing policy: N(0, 1.5²), clipped to the action box."""
+    return np.clip(rng.normal(0.0, TRAIN_LIKE_STD, shape), -1.0, 1.0)
+
+
+def pool_rate(cfg, n: int, steps: int, workers: int, sample=small_actions) -> float:
+    """Robot substeps/s of the full env with ``workers`` processes and actions from ``sample``."""
     spec = batch_spec(cfg, n, 0)
     pool = RobotPool(spec, workers)
     rng = np.random.default_rng(0)
-    actions = rng.uniform(-0.2, 0.2, (steps, *pool.buffers["action"].shape)).astype(np.float32)
+    actions = sample(rng, (steps, *pool.buffers["action"].shape)).astype(np.float32)
     try:
         pool.reset()
         t0 = time.perf_counter()
@@ -171,6 +187,7 @@ def main(argv: list[str]) -> dict:
     cli.check_group_overrides(overrides)
     flat = compose_cfg(*overrides)
     uneven = compose_cfg("terrain=uneven", *overrides)
+    ideal = compose_cfg("actuator=ideal", *overrides)
     n, steps = opts["robots"], opts["steps"]
     out: dict = {}
     stages = [
@@ -178,6 +195,9 @@ def main(argv: list[str]) -> dict:
         ("pool1_substeps_per_s", lambda: pool_rate(flat, n, steps, 1)),
         ("pool2_substeps_per_s", lambda: pool_rate(flat, n, steps, 2)),
         ("pool2_uneven_substeps_per_s", lambda: pool_rate(uneven, n, steps, 2)),
+        ("pool1_ideal_substeps_per_s", lambda: pool_rate(ideal, n, steps, 1)),
+        ("train_like_flat_substeps_per_s", lambda: pool_rate(flat, n, steps, 2, train_like_actions)),
+        ("train_like_uneven_substeps_per_s", lambda: pool_rate(uneven, n, steps, 2, train_like_actions)),
         ("paper", lambda: paper_iteration(flat, opts["paper_envs"], opts["paper_iterations"])),
         ("mpc", lambda: mpc_rate(opts["mpc_robots"], opts["mpc_seconds"])),
     ]
@@ -189,8 +209,19 @@ def main(argv: list[str]) -> dict:
     out["pool_over_bare"] = out["pool1_substeps_per_s"] / out["bare_substeps_per_s"]
     out["scaling_2_over_1"] = out["pool2_substeps_per_s"] / out["pool1_substeps_per_s"]
     out["uneven_over_flat"] = out["pool2_uneven_substeps_per_s"] / out["pool2_substeps_per_s"]
+    out["actuator_over_ideal"] = out["pool1_substeps_per_s"] / out["pool1_ideal_substeps_per_s"]
+    out["train_like_uneven_over_flat"] = (out["train_like_uneven_substeps_per_s"]
+                                          / out["train_like_flat_substeps_per_s"])
+    # A paper run's minutes per terrain: the measured iteration with its collection slowed
+    # to the train-like rate of that terrain.
+    for terrain in ("flat", "uneven"):
+        slow = out["pool2_substeps_per_s"] / out[f"train_like_{terrain}_substeps_per_s"]
+        it = out["collect_s_per_iter"] * slow + out["learn_s_per_iter"]
+        out[f"paper_run_minutes_{terrain}_train_like"] = it * flat.train.max_iterations / 60.0
     out = {k: (round(v, 4) if isinstance(v, float) else v) for k, v in out.items()}
     out["targets"] = {"pool_over_bare": ">= 0.9", "scaling_2_over_1": ">= 1.8", "uneven_over_flat": ">= 0.5",
+                      "actuator_over_ideal": ">= 0.95", "train_like_uneven_over_flat": ">= 0.67",
+                      "paper_run_minutes_flat_train_like": "<= 35",
                       "paper_run_minutes": "<= 30", "peak_rss_mb_256": "<= 2000",
                       "mpc_solve_ms_median": "<= 0.7"}
     out["setup"] = {
@@ -198,7 +229,8 @@ def main(argv: list[str]) -> dict:
         "robots": n, "steps": steps, "robots_per_world": flat.env.sim.robots_per_world,
         "dt": flat.env.sim.dt, "decimation": flat.env.sim.decimation, "paper_envs": opts["paper_envs"],
         "cpu_count": os.cpu_count(), "machine": platform.machine(), "python": platform.python_version(),
-        "torch_threads": flat.train.torch_threads, "date": time.strftime("%Y-%m-%d %H:%M"),
+        "torch_threads": flat.train.torch_threads, "actuator": flat.actuator.name,
+        "train_like_action_std": TRAIN_LIKE_STD, "date": time.strftime("%Y-%m-%d %H:%M"),
         "load_avg_at_end": os.getloadavg()[0],
     }
     path = Path(opts["out"])

@@ -39,21 +39,29 @@ def rsl_rl_config(cfg) -> dict:
         "algorithm": t["algorithm"],
         "actor": t["actor"],
         "critic": t["critic"],
-        "recipe": t["recipe"],  # Runner.save records it in the checkpoint's infos
+        "recipe": t["recipe"],  # Runner.save records both in the checkpoint's infos
+        "actuator": cfg.actuator.name,
         "logger": "tensorboard",
         "run_name": cfg.run_name,
     }
 
 
-def check_recipe(saved: dict, recipe: str, ckpt) -> None:
-    """A checkpoint resumes only under the training recipe it was saved with (conf/train/).
+def check_recipe(saved: dict, recipe: str, ckpt, actuator: str | None = None) -> None:
+    """A checkpoint resumes only under the training recipe (conf/train/) and the actuator
+    model (conf/actuator/) it was saved with.
 
-    Checkpoints from before recipes were recorded count as legged_gym (the only one then).
+    Checkpoints from before recipes were recorded count as legged_gym (the only one then);
+    one that records no actuator is not checked for it.
     """
-    was = (saved.get("infos") or {}).get("recipe") or "legged_gym"
+    infos = saved.get("infos") or {}
+    was = infos.get("recipe") or "legged_gym"
     if was != recipe:
         raise ConfigError(f"train={recipe}: {ckpt} was trained with train={was}; resume it with "
                           f"train={was}, or start over with resume=false")
+    was = infos.get("actuator")
+    if actuator is not None and was is not None and was != actuator:
+        raise ConfigError(f"actuator={actuator}: {ckpt} was trained with actuator={was}; resume it with "
+                          f"actuator={was}, or start over with resume=false")
 
 
 def resolve_resume(cfg, run_dir: Path) -> Path | None:
@@ -86,8 +94,15 @@ def main(cfg) -> dict | None:
         return None
     final = run_dir / f"model_{cfg.train.max_iterations - 1}.pt"
     if final.exists() and (run_dir / "summary.json").exists():
+        done = json.loads((run_dir / "summary.json").read_text())
+        was = {"train": done.get("recipe", "legged_gym"), "actuator": (done.get("actuator") or {}).get("name")}
+        now = {"train": cfg.train.recipe, "actuator": cfg.actuator.name}
+        for key in was:
+            if was[key] is not None and was[key] != now[key]:
+                raise ConfigError(f"{key}={now[key]}: {run_dir} was trained with {key}={was[key]}; "
+                                  f"move it away to train again")
         print(f"already trained: {run_dir} (delete it to train again)")
-        return json.loads((run_dir / "summary.json").read_text())
+        return done
     ckpt = resolve_resume(cfg, run_dir)
     if ckpt is not None:
         try:
@@ -95,7 +110,7 @@ def main(cfg) -> dict | None:
             saved["iter"]
         except Exception as e:  # noqa: BLE001 - any unreadable file is the same error
             raise ConfigError(f"resume: {ckpt} is not a readable rsl-rl checkpoint ({type(e).__name__})") from None
-        check_recipe(saved, cfg.train.recipe, ckpt)
+        check_recipe(saved, cfg.train.recipe, ckpt, cfg.actuator.name)
 
     torch.set_num_threads(cfg.train.torch_threads)
     torch.manual_seed(cfg.seed)
@@ -167,6 +182,7 @@ def summarize(cfg, run_dir: Path, runner, wall_s: float) -> dict:
         "scale": cfg.scale,
         "seed": cfg.seed,
         "recipe": cfg.train.recipe,
+        "actuator": OmegaConf.to_container(cfg.actuator, resolve=True),
         "commit": runner.commits[-1],  # the code of the session that finished the run
         "commits_all_sessions": runner.commits,
         "num_envs": cfg.env.num_envs,

@@ -89,8 +89,10 @@ def test_bench_writes_every_figure_it_promises(tmp_path):
     for key in ("bare_substeps_per_s", "pool1_substeps_per_s", "pool2_substeps_per_s", "pool_over_bare",
                 "scaling_2_over_1", "uneven_over_flat", "collect_s_per_iter", "learn_s_per_iter",
                 "paper_run_minutes", "peak_rss_mb_256", "mpc_solve_ms_median", "mpc_solve_ms_p99",
-                "mpc_control_steps_per_s"):
+                "mpc_control_steps_per_s", "actuator_over_ideal", "train_like_uneven_over_flat",
+                "paper_run_minutes_flat_train_like", "paper_run_minutes_uneven_train_like"):
         assert b[key] > 0, key
+    assert b["setup"]["actuator"] == "a1_motor"
 
 
 def test_committed_results_are_not_hidden_by_gitignore():

@@ -145,3 +145,14 @@ def test_an_old_checkpoint_without_a_recipe_counts_as_legged_gym():
     check_recipe({"iter": 3, "infos": None}, "legged_gym", "model_3.pt")
     with pytest.raises(ConfigError, match="train=isaacgymenvs: model_3.pt was trained with train=legged_gym"):
         check_recipe(old, "isaacgymenvs", "model_3.pt")
+
+
+def test_a_checkpoint_refuses_to_resume_under_another_actuator_model():
+    from a1_softmix.control.stack import ConfigError
+    from a1_softmix.train import check_recipe
+
+    saved = {"iter": 3, "infos": {"recipe": "isaacgymenvs", "actuator": "a1_motor"}}
+    check_recipe(saved, "isaacgymenvs", "model_3.pt", "a1_motor")
+    with pytest.raises(ConfigError, match="actuator=ideal: model_3.pt was trained with actuator=a1_motor"):
+        check_recipe(saved, "isaacgymenvs", "model_3.pt", "ideal")
+    check_recipe({"iter": 3, "infos": {"recipe": "isaacgymenvs"}}, "isaacgymenvs", "model_3.pt", "ideal")

@@ -1,0 +1,68 @@
+"""The whole report: load the runs, write the tables, the figures and the README, print the verdicts."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from . import claims as C
+from . import figures as F
+from .readme import write_readme
+from .runs import load_all_traces, load_metrics, load_summaries, load_traces, load_weights
+from .tables import make_table3, make_table4, seeds3, seeds4, table3_markdown, table4_markdown, write_table
+from .weights import final_weights
+
+
+def build(runs_root: Path, out: Path) -> dict:
+    out.mkdir(parents=True, exist_ok=True)
+    summaries, metrics, weights = load_summaries(runs_root), load_metrics(runs_root), load_weights(runs_root)
+    t3, t4 = make_table3(metrics), make_table4(metrics)
+    write_table(t3, table3_markdown(t3, metrics), out / "table3", seeds3(metrics))
+    write_table(t4, table4_markdown(t4, metrics), out / "table4", seeds4(metrics))
+    fw = final_weights(weights)
+    tr_all = load_all_traces(runs_root, "dash", "flat", "proposed", "none")
+    tr_none = tr_all[min(tr_all)] if tr_all else None
+    seed = int(tr_none.seed.iloc[0]) if tr_none is not None else None
+    tr_abl = load_traces(runs_root, "dash", "flat", "proposed", "no_torque", seed=seed)
+
+    figures = {}
+    specs = [
+        ("fig3_w_pos.png", lambda p: F.plot_w_pos(weights, p), "w_pos over training",
+         "no weights.csv with a joint_position column"),
+        ("fig4_w_tau.png", lambda p: F.plot_w_tau(weights, p), "w_tau over training",
+         "no proposed weights.csv with a torque column"),
+        ("fig5_dash_torque_weight_contacts.png", lambda p: F.plot_torque_contacts(tr_none, p),
+         "dash torque weight and foot contacts", "no dash/flat/proposed eval/none traces.csv"),
+        ("fig6_no_torque_ablation.png", lambda p: F.plot_no_torque(tr_none, tr_abl, p),
+         "dash with vs without the torque path", "needs dash/flat/proposed traces of eval/none and eval/no_torque"),
+    ]
+    for name, fn, caption, missing in specs:
+        ok = fn(out / name)
+        figures[name] = (ok, caption if ok else missing)
+        print(f"{'wrote' if ok else 'skipped'} {out / name}" + ("" if ok else f": {missing}"))
+
+    v4, txt4, stats4 = C.claim_contact(tr_all)
+    claims = [
+        (1, C.CLAIM_TITLES[0], *C.claim_mpc_best(metrics)),
+        (2, C.CLAIM_TITLES[1], *C.claim_proposed_beats_hybrid(metrics)),
+        (3, C.CLAIM_TITLES[2], *C.claim_w_tau(fw, metrics)),
+        (4, C.CLAIM_TITLES[3], v4, txt4),
+        (5, C.CLAIM_TITLES[4], *C.claim_no_torque(metrics)),
+    ]
+    write_readme(out, runs_root, summaries, metrics, t3, t4, fw, figures, claims)
+    print(f"wrote {out / 'table3.csv'}, {out / 'table4.csv'}, {out / 'README.md'}")
+    for num, title, verdict, _ in claims:
+        print(f"claim ({num}) {title}: {verdict}")
+    return {"table3": t3, "table4": t4, "figures": figures, "claims": claims, "contact": stats4}
+
+
+def main(argv: list[str] | None = None) -> dict:
+    from . import __doc__ as doc
+
+    ap = argparse.ArgumentParser(description=doc.split("\n\n")[0])
+    ap.add_argument("--runs", type=Path, default=Path("runs/paper"), help="directory of <task>_<terrain>_<controller>/")
+    ap.add_argument("--out", type=Path, default=Path("results"), help="where the tables, figures, README go")
+    a = ap.parse_args(argv)
+    if not a.runs.is_dir():
+        print(f"note: --runs {a.runs} does not exist; every run is 'not run'")
+    return build(a.runs, a.out)

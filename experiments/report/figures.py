@@ -1,0 +1,133 @@
+"""Figures 3-6: weights over training, the dash's torque weight vs foot contacts, the no-torque ablation.
+
+Each plot_* returns False (and writes nothing) when it has no data."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+import pandas as pd  # noqa: E402
+
+from .runs import LEGS  # noqa: E402
+from .text import run_label  # noqa: E402
+from .traces import air_times_from_traces, pick_agent, speed_over_time, trace_dt  # noqa: E402
+from .weights import W_POS, W_TAU, weight_curves  # noqa: E402
+
+DPI, FIGSIZE = 120, (7, 4)
+
+
+def _plot_curves(curves: dict, ylabel: str, title: str, path: Path) -> bool:
+    if not curves:
+        return False
+    fig, ax = plt.subplots(figsize=FIGSIZE)
+    for key, c in curves.items():
+        n = int(c["seeds"].max())
+        progress = "" if c["finished"].iloc[0] else f" (in progress: {int(c['env_step'].max())} steps)"
+        line, = ax.plot(c["env_step"], c["mean"], lw=1.4, ls="-" if not progress else "--",
+                        label=run_label(*key) + (f" ({n} seeds)" if n > 1 else "") + progress)
+        if n > 1:
+            sd = c["std"].fillna(0.0)
+            ax.fill_between(c["env_step"], c["mean"] - sd, c["mean"] + sd, color=line.get_color(), alpha=0.2)
+    ax.set_xlabel("training env steps per robot (policy steps of 0.02 s)")
+    ax.set_ylabel(ylabel)
+    ax.set_ylim(-0.02, 1.02)
+    ax.set_title(title)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8, loc="best")
+    fig.tight_layout()
+    fig.savefig(path, dpi=DPI)
+    plt.close(fig)
+    return True
+
+
+def plot_w_pos(weights: pd.DataFrame, path: Path) -> bool:
+    """Fig. 3: w_pos (joint-position vs IK target weight) over training, every run that has it."""
+    return _plot_curves(weight_curves(weights, W_POS),
+                        "w_pos [-] (joint-position targets vs IK)",
+                        "Fig. 3: joint-position / IK weight during training (mean over robots)", path)
+
+
+def plot_w_tau(weights: pd.DataFrame, path: Path) -> bool:
+    """Fig. 4: w_tau (direct torque vs PD torque weight) over training, proposed policies."""
+    curves = {k: v for k, v in weight_curves(weights, W_TAU).items() if k[2] == "proposed"}
+    return _plot_curves(curves, "w_tau [-] (direct torque vs PD torque)",
+                        "Fig. 4: torque / position weight during training (mean over robots)", path)
+
+
+def plot_torque_contacts(tr: pd.DataFrame, path: Path, window_s: float = 4.0, robot: int | None = None) -> bool:
+    """Fig. 5: one agent's w_torque over time (top) and its feet's contacts as a raster (bottom)."""
+    if tr is None or tr.empty or "w_torque" not in tr:
+        return False
+    robot = pick_agent(tr) if robot is None else robot
+    g = tr[tr.robot == robot].sort_values("step")
+    t_end = float(g["t_s"].max())
+    t0 = 1.0 if t_end >= window_s + 1.0 else float(g["t_s"].min())  # skip the first second (drop)
+    g = g[(g.t_s >= t0) & (g.t_s <= t0 + window_s)]
+    dt = trace_dt(tr)
+    fig, (a1, a2) = plt.subplots(2, 1, figsize=FIGSIZE, sharex=True, gridspec_kw={"height_ratios": [3, 2]})
+    a1.plot(g["t_s"], g["w_torque"], color="C3", lw=1.4, label="w_tau (direct-torque weight)")
+    a1.set_ylabel("w_tau [-]")
+    a1.set_ylim(-0.02, 1.02)
+    a1.grid(alpha=0.3)
+    a1.legend(fontsize=8, loc="upper right")
+    a1.set_title(f"Fig. 5: dash, proposed: torque weight and foot contacts (robot {robot}, seed {int(g.seed.iloc[0])})"
+                 if "seed" in g else f"Fig. 5: dash, proposed: torque weight and foot contacts (robot {robot})",
+                 fontsize=10)
+    for i, leg in enumerate(LEGS):
+        c = g[f"contact_{leg}"].to_numpy() > 0
+        t = g["t_s"].to_numpy()
+        spans = [(t[k] - dt, dt) for k in np.flatnonzero(c)]  # sample k covers (t - dt, t]
+        a2.broken_barh(spans, (i - 0.4, 0.8), color="0.2", label="foot in contact" if i == 0 else None)
+    a2.set_yticks(range(len(LEGS)), [f"{leg}" for leg in LEGS])
+    a2.set_ylim(-0.6, len(LEGS) - 0.4)
+    a2.invert_yaxis()
+    a2.set_ylabel("leg")
+    a2.set_xlabel("time in episode [s]")
+    a2.legend(fontsize=8, loc="upper right", framealpha=0.9)
+    fig.tight_layout()
+    fig.savefig(path, dpi=DPI)
+    plt.close(fig)
+    return True
+
+
+def plot_no_torque(tr_none: pd.DataFrame, tr_abl: pd.DataFrame, path: Path) -> bool:
+    """Fig. 6: dash proposed with vs without the torque path: vx over time and air-time histogram."""
+    if tr_none is None or tr_abl is None or tr_none.empty or tr_abl.empty:
+        return False
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 4), gridspec_kw={"width_ratios": [3, 2]})
+    air = {}
+    for tr, lab, col in ((tr_none, "with torque (plain)", "C0"), (tr_abl, "torque removed", "C1")):
+        s = speed_over_time(tr)
+        a1.plot(s["t_s"], s["mean"], color=col, lw=1.3, label=f"{lab}: mean over robots")
+        a1.fill_between(s["t_s"], s["mean"] - s["std"].fillna(0), s["mean"] + s["std"].fillna(0),
+                        color=col, alpha=0.2, label=f"{lab}: ± std")
+        air[lab] = (air_times_from_traces(tr)["air_s"].to_numpy(), col)
+    a1.set_xlabel("time in episode [s]")
+    a1.set_ylabel("forward body speed vx [m/s]")
+    a1.set_title("forward speed (robots still in their episode)", fontsize=10)
+    a1.grid(alpha=0.3)
+    a1.legend(fontsize=7, loc="best")
+    allv = np.concatenate([v for v, _ in air.values()]) if air else np.array([])
+    if allv.size:
+        bins = np.linspace(0.0, max(float(allv.max()), 0.04) + 1e-9, 25)
+        for lab, (v, col) in air.items():
+            if v.size:
+                a2.hist(v, bins=bins, density=True, histtype="step", lw=1.5, color=col,
+                        label=f"{lab}: mean {v.mean():.3f} s (n={v.size})")
+    else:
+        a2.text(0.5, 0.5, "no complete flight phases", ha="center", va="center", transform=a2.transAxes)
+    a2.set_xlabel("foot air time per flight phase [s]")
+    a2.set_ylabel("density [1/s]")
+    a2.set_title("foot air-time distribution (all legs)", fontsize=10)
+    a2.grid(alpha=0.3)
+    a2.legend(fontsize=7, loc="best")
+    fig.suptitle("Fig. 6: dash, proposed policy with vs without the torque command")
+    fig.tight_layout()
+    fig.savefig(path, dpi=DPI)
+    plt.close(fig)
+    return True

@@ -1,0 +1,177 @@
+"""results/README.md: what was run, the tables, the figures, the claims' verdicts, the disagreements."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import pandas as pd
+
+from . import marks
+from .claims import METHOD
+from .tables import T3_CONTROLLERS, table3_markdown, table4_markdown
+from .text import MISSING, fmt, md_table, run_label
+from .weights import W_POS, W_TAU
+
+
+def _sanity_cell(r: dict) -> str:
+    """One evaluation's sanity column: '—' without figures, 'ok', or '† bound value > limit, ...'."""
+    if not r.get("has_sanity"):
+        return MISSING
+    broken = r.get("sanity_broken") or []
+    if not broken:
+        return "ok"
+    return marks.MARK + " " + ", ".join(
+        f"{k} {fmt(r.get(k, float('nan')))} > {marks.BOUNDS[k]:g}" if k in marks.BOUNDS else k for k in broken)
+
+
+def runs_markdown(summaries: pd.DataFrame, metrics: pd.DataFrame) -> str:
+    out = []
+    if not summaries.empty:
+        rows = []
+        for r in summaries.sort_values(["task", "terrain", "controller", "seed"]).to_dict("records"):
+            rows.append([run_label(r["task"], r["terrain"], r["controller"]), str(r["seed"]),
+                         str(r.get("scale", "n/a")), str(r.get("num_envs", "n/a")),
+                         str(r.get("iterations", "n/a")), fmt(r.get("wall_s_total", r.get("wall_s_this_session")), 1),
+                         fmt(r.get("final_mean_reward")), str(r.get("commit", "n/a"))])
+        out.append("Training runs (summary.json; wall time summed over every session of the run, resumes included):\n\n"
+                   + md_table(["run", "seed", "scale", "robots", "iterations", "wall [s]", "final mean reward",
+                               "commit"], rows))
+    else:
+        out.append("No training run has a summary.json.\n")
+    if not metrics.empty:
+        rows = []
+        for r in metrics.sort_values(["task", "terrain", "controller", "seed", "tag"]).to_dict("records"):
+            speed = r.get("real_speed_m_s")
+            rows.append([run_label(r["task"], r["terrain"], r["controller"]), str(r["seed"]), r["tag"],
+                         str(r.get("num_episodes", "n/a")), fmt(r.get("episode_s"), 1),
+                         str(r.get("eval_seed", "n/a")), fmt(r.get("mean_return"), 2), fmt(r.get("fall_rate")),
+                         fmt(r.get("mean_vx")), fmt(speed) if r.get("has_sanity") and speed is not None else MISSING,
+                         fmt(r.get("vx_rmse")), _sanity_cell(r), fmt(r.get("wall_s"), 1),
+                         str(r.get("commit", "n/a"))])
+        out.append("\nEvaluations (metrics.json; protocol none = plain, no_torque = torque path removed; real speed"
+                   " and sanity from the physics sanity figures, — where the metrics.json predates them):\n\n"
+                   + md_table(["run", "seed", "protocol", "episodes", "episode [s]", "eval seed", "mean return",
+                               "fall rate", "mean vx [m/s]", "real speed [m/s]", "vx RMSE [m/s]", "sanity",
+                               "wall [s]", "commit"], rows))
+    else:
+        out.append("\nNo evaluation has a metrics.json.\n")
+    return "\n".join(out)
+
+
+def final_weights_markdown(fw: pd.DataFrame) -> str:
+    if fw.empty:
+        return "No weights.csv with data.\n"
+    rows = []
+    for r in fw.to_dict("records"):
+        rows.append([run_label(r["task"], r["terrain"], r["controller"]), str(r["seed"]), str(r["last_env_step"]),
+                     fmt(r.get(W_POS, float("nan"))), fmt(r.get(W_TAU, float("nan")))])
+    return md_table(["run", "seed", "last env step", "final w_pos", "final w_tau"], rows)
+
+
+def _marked(r: dict, c: str) -> str:
+    return f" {marks.MARK}" if marks.is_marked(r.get(f"{c}_sanity")) else ""
+
+
+def disagreements(t3: pd.DataFrame, t4: pd.DataFrame, claims: list[tuple[str, str, str]]) -> list[str]:
+    out = []
+    for name, t, ctrls, ratios in (("Table III", t3, T3_CONTROLLERS, ("proposed_over_mpc", "hybrid_over_proposed")),
+                                   ("Table IV", t4, ("proposed", "hybrid"), ("proposed_over_hybrid",))):
+        for terrain, r in t.to_dict("index").items():
+            for c in ctrls:
+                ours = r[f"{c}_return"]
+                if not isinstance(ours, str):
+                    out.append(f"{name} {terrain} {c}: return {ours:.2f} vs the paper's "
+                               f"{r[f'{c}_return_paper']:.2f} (ratio {ours / r[f'{c}_return_paper']:.3f})"
+                               + _marked(r, c))
+            for q in ratios:
+                if not isinstance(r[q], str):
+                    out.append(f"{name} {terrain} {q.replace('_over_', '/')}: {r[q]:.3f} vs the paper's "
+                               f"{r[q + '_paper']:.3f}")
+    for num, title, verdict in claims:
+        if verdict.startswith("not supported"):
+            out.append(f"claim ({num}) \"{title}\" is not supported by our runs"
+                       + (" (one seed)" if "one seed" in verdict else ""))
+    return out
+
+
+def sanity_markdown(metrics: pd.DataFrame) -> str:
+    """Every evaluation that breaks a physics sanity bound, and how many predate the figures."""
+    if metrics.empty:
+        return "No evaluation to check.\n"
+    lines = []
+    for r in metrics.sort_values(["task", "terrain", "controller", "seed", "tag"]).to_dict("records"):
+        if r.get("has_sanity") and r.get("sanity_broken"):
+            lines.append(f"- {run_label(r['task'], r['terrain'], r['controller'])}, seed {r['seed']}, "
+                         f"eval/{r['tag']} (eval seed {r.get('eval_seed', 'n/a')}): {_sanity_cell(r)}")
+    checked = int(metrics["has_sanity"].sum())
+    old = len(metrics) - checked
+    head = (f"Bounds (a1_softmix.sanity.BOUNDS): "
+            + ", ".join(f"{k} <= {v:g}" for k, v in marks.BOUNDS.items())
+            + f". {checked} of {len(metrics)} evaluations carry the figures"
+            + (f"; {old} predate them (— in the tables, not marked)" if old else "") + ". ")
+    head += (f"{len(lines)} break a bound ({marks.MARK} in the tables and claims):" if lines
+             else "None of those breaks a bound.")
+    return head + "\n" + ("\n" + "\n".join(lines) + "\n" if lines else "")
+
+
+def _status_notes(out: Path) -> list[str]:
+    """The hand-written STATUS.md beside the results (what is missing and why), if any."""
+    p = out / "STATUS.md"
+    return [p.read_text().rstrip(), ""] if p.exists() else []
+
+
+def write_readme(out: Path, runs_root: Path, summaries, metrics, t3, t4, fw, figures: dict, claims) -> str:
+    scales = sorted({str(s) for s in summaries.get("scale", pd.Series(dtype=str)).dropna()})
+    seeds = sorted({int(s) for s in pd.concat([summaries.get("seed", pd.Series(dtype=int)),
+                                                metrics.get("seed", pd.Series(dtype=int))]).dropna()})
+    commits = sorted({str(c) for c in pd.concat([summaries.get("commit", pd.Series(dtype=str)),
+                                                  metrics.get("commit", pd.Series(dtype=str))]).dropna()})
+    run_cpus = sorted({int(c) for c in summaries.get("cpu_count", pd.Series(dtype=float)).dropna()})
+    wall_key = "wall_s_total" if "wall_s_total" in summaries else "wall_s_this_session"
+    wall = pd.to_numeric(summaries.get(wall_key, pd.Series(dtype=float)), errors="coerce").dropna()
+    lines = [
+        "# Results",
+        "",
+        f"Made by `python -m experiments.report --runs {runs_root} --out {out}` from the run files only.",
+        "",
+        *_status_notes(out),
+        "## What was run",
+        "",
+        f"- Scale(s): {', '.join(scales) or 'n/a'}; seeds: {', '.join(map(str, seeds)) or 'n/a'}.",
+        f"- Commit(s): {', '.join(commits) or 'n/a'}"
+        + (" (`-dirty`: uncommitted changes, saved in each run's git/)." if any("dirty" in c for c in commits) else "."),
+        f"- Machine: {os.cpu_count()} CPU cores (this report's machine)"
+        + (f"; the training runs recorded {', '.join(map(str, run_cpus))} cores" if run_cpus else "") + ".",
+        f"- Training wall time: {wall.sum():.0f} s in all over {len(wall)} runs."
+        if len(wall) else "- Training wall time: n/a (no summary.json).",
+        "",
+        runs_markdown(summaries, metrics),
+        "",
+        "## Tables",
+        "",
+        "Returns are the sum over one 20 s evaluation episode of reward × policy step (0.02 s); the paper does"
+        " not give its units, episode length or time step, so only the unit-free ratios can be compared"
+        " directly with the paper's.",
+        "",
+        table3_markdown(t3, metrics),
+        table4_markdown(t4, metrics),
+        "## Physics sanity",
+        "",
+        sanity_markdown(metrics),
+        "## Figures",
+        "",
+    ]
+    for name, (ok, caption) in figures.items():
+        lines.append(f"![{caption}]({name})\n" if ok else f"- {name}: not produced ({caption}).\n")
+    lines += ["Final training weights (mean of the last 10% of weights.csv rows; w_pos = joint-position vs IK"
+              " weight, w_tau = direct-torque vs PD weight):", "", final_weights_markdown(fw), "",
+              "## The paper's claims", "", METHOD, ""]
+    for num, title, verdict, text in claims:
+        lines.append(f"{num}. **{title}: {verdict}.** {text}.")
+    lines += ["", "## Where ours disagrees with the paper", ""]
+    dis = disagreements(t3, t4, [(c[0], c[1], c[2]) for c in claims])
+    lines += [f"- {d}" for d in dis] if dis else ["- nothing measured to compare."]
+    text = "\n".join(lines) + "\n"
+    (out / "README.md").write_text(text)
+    return text

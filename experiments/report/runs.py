@@ -1,0 +1,213 @@
+"""Loading the run files: the one place that knows the run-directory layout.
+
+    <runs>/<task>_<terrain>_<controller>/seed<N>/summary.json, weights.csv   (training)
+    <runs>/<task>_<terrain>_<controller>/seed<N>/eval/<tag>/metrics.json, traces.csv   (evaluation)
+
+``<tag>`` is evaluate.py's ``<ablation>[_cmd<vx>_<vy>_<wz>]``. The evaluation's protocol is
+read from metrics.json itself (its ablation and command, named the way evaluate.py names the
+directory), so an evaluation written under another directory name still lands in its cell.
+
+Seeds. A trained policy's seed is its training seed (the ``seed<N>`` directory); several
+evaluations of one training seed under one protocol (e.g. two eval seeds) are averaged into
+that seed's value. A controller without training (``UNTRAINED``: the MPC) has no training
+seed: its evaluations of one cell under different ``eval_seed`` values are its seeds.
+"""
+
+from __future__ import annotations
+
+import json
+import re
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from a1_softmix.sanity import BOUNDS, violations
+
+TASKS = ("velocity", "dash")
+TERRAINS = ("flat", "uneven")
+LEGS = ("FR", "FL", "RR", "RL")
+UNTRAINED = ("mpc",)  # controllers whose seeds are evaluation seeds
+RUN_DIR = re.compile(r"^(velocity|dash)_(flat|uneven)_(.+)$")
+SEED_DIR = re.compile(r"^seed(\d+)$")
+SANITY_KEYS = tuple(BOUNDS)
+
+
+def parse_run_name(name: str) -> tuple[str, str, str] | None:
+    """'velocity_flat_position_only' -> ('velocity', 'flat', 'position_only'); None if not a run."""
+    m = RUN_DIR.match(name)
+    return (m.group(1), m.group(2), m.group(3)) if m else None
+
+
+def find_runs(root: Path) -> pd.DataFrame:
+    """One row per <task>_<terrain>_<controller>/seed<seed> directory: task, terrain, controller, seed, path."""
+    rows = []
+    root = Path(root)
+    if root.is_dir():
+        for d in sorted(root.iterdir()):
+            key = parse_run_name(d.name) if d.is_dir() else None
+            if key is None:
+                continue
+            for s in sorted(d.iterdir()):
+                m = SEED_DIR.match(s.name)
+                if m and s.is_dir():
+                    rows.append({"task": key[0], "terrain": key[1], "controller": key[2],
+                                 "seed": int(m.group(1)), "path": s})
+    return pd.DataFrame(rows, columns=["task", "terrain", "controller", "seed", "path"])
+
+
+def read_json(path: Path) -> dict | None:
+    try:
+        return json.loads(Path(path).read_text())
+    except (OSError, ValueError):
+        return None
+
+
+def _read_csv(path: Path) -> pd.DataFrame | None:
+    if not Path(path).is_file():
+        return None
+    try:
+        df = pd.read_csv(path)
+    except (pd.errors.EmptyDataError, pd.errors.ParserError):
+        return None
+    return None if df.empty else df
+
+
+def eval_protocol(ablation, command) -> str:
+    """evaluate.py's directory tag for an ablation and a fixed command: 'none', 'none_cmd1.6_0_0'."""
+    tag = str(ablation)
+    if command is not None and str(command) not in ("None", "null"):
+        vals = list(command) if not isinstance(command, str) else command.strip("[]").split(",")
+        tag += "_cmd" + "_".join(f"{float(v):g}" for v in vals)
+    return tag
+
+
+def sanity_of(m: dict) -> tuple[bool, list[str]]:
+    """(has sanity figures, names of broken bounds) of one metrics dict.
+
+    The recorded ``sanity_violations`` list is used when present; otherwise the bounds are
+    checked on whatever figures there are. An old metrics.json without figures breaks nothing."""
+    has = "sanity_violations" in m or any(k in m for k in SANITY_KEYS)
+    if not has:
+        return False, []
+    broken = m.get("sanity_violations")
+    if broken is None:
+        broken = violations({k: m[k] for k in SANITY_KEYS if isinstance(m.get(k), (int, float))})
+    return True, [str(b) for b in broken]
+
+
+def load_summaries(root: Path) -> pd.DataFrame:
+    """One row per training run with a summary.json (its keys as columns)."""
+    rows = []
+    for r in find_runs(root).itertuples():
+        s = read_json(r.path / "summary.json")
+        if s is not None:
+            rows.append({"task": r.task, "terrain": r.terrain, "controller": r.controller,
+                         "seed": r.seed, **s})
+    return pd.DataFrame(rows)
+
+
+def load_metrics(root: Path) -> pd.DataFrame:
+    """One row per eval/<tag>/metrics.json: task, terrain, controller, seed, tag, protocol,
+    eval_path, has_sanity, sanity_broken + its keys.
+
+    The run's identity comes from its directory names (the JSON's own task/terrain/controller
+    keys are kept as json_task etc.); ``protocol`` from its ablation and command (the tag
+    when it has no ablation key)."""
+    rows = []
+    for r in find_runs(root).itertuples():
+        ev = r.path / "eval"
+        if not ev.is_dir():
+            continue
+        for t in sorted(ev.iterdir()):
+            m = read_json(t / "metrics.json")
+            if m is None:
+                continue
+            has, broken = sanity_of(m)
+            protocol = eval_protocol(m["ablation"], m.get("command")) if m.get("ablation") is not None else t.name
+            m = {(f"json_{k}" if k in ("task", "terrain", "controller") else k): v for k, v in m.items()}
+            rows.append({"task": r.task, "terrain": r.terrain, "controller": r.controller,
+                         "seed": r.seed, "tag": t.name, "protocol": protocol, "eval_path": t, **m,
+                         "has_sanity": has, "sanity_broken": broken})
+    return pd.DataFrame(rows)
+
+
+def load_weights(root: Path) -> pd.DataFrame:
+    """All weights.csv rows, long by run: task, terrain, controller, seed, finished, env_step, <members...>.
+
+    ``finished`` is whether the run has its summary.json (training ended); a run still in
+    progress is drawn in the figures but kept out of the final weights and the claims."""
+    frames = []
+    for r in find_runs(root).itertuples():
+        df = _read_csv(r.path / "weights.csv")
+        if df is None or "env_step" not in df:
+            continue
+        frames.append(df.assign(task=r.task, terrain=r.terrain, controller=r.controller, seed=r.seed,
+                                finished=(r.path / "summary.json").is_file()))
+    return pd.concat(frames, ignore_index=True) if frames else pd.DataFrame()
+
+
+def load_all_traces(root: Path, task: str, terrain: str, controller: str,
+                    tag: str = "none") -> dict[int, pd.DataFrame]:
+    """{seed: traces.csv of eval/<tag>} for every seed of one run that has it (each with a seed column)."""
+    runs = find_runs(root)
+    runs = runs[(runs.task == task) & (runs.terrain == terrain) & (runs.controller == controller)]
+    out = {}
+    for r in runs.sort_values("seed").itertuples():
+        df = _read_csv(r.path / "eval" / tag / "traces.csv")
+        if df is not None:
+            out[int(r.seed)] = df.assign(seed=r.seed)
+    return out
+
+
+def load_traces(root: Path, task: str, terrain: str, controller: str, tag: str = "none",
+                seed: int | None = None) -> pd.DataFrame | None:
+    """traces.csv of one eval (the lowest seed that has it, unless seed is given), with a seed column."""
+    all_ = load_all_traces(root, task, terrain, controller, tag)
+    if seed is not None:
+        return all_.get(int(seed))
+    return all_[min(all_)] if all_ else None
+
+
+# --------------------------------------------------------------------------- seeds of one cell
+def seed_table(metrics: pd.DataFrame, task: str, terrain: str, controller: str,
+               protocol: str = "none") -> pd.DataFrame:
+    """One row per seed of one cell: unit (the seed), unit_kind ('seed' or 'eval seed'),
+    the numeric metrics.json keys (mean over that seed's evaluations), n_evals, has_sanity
+    (every evaluation of the seed has sanity figures) and sanity_broken (union of broken bounds)."""
+    cols = ["unit", "unit_kind", "n_evals", "has_sanity", "sanity_broken"]
+    if metrics.empty:
+        return pd.DataFrame(columns=cols)
+    m = metrics[(metrics.task == task) & (metrics.terrain == terrain)
+                & (metrics.controller == controller) & (metrics.protocol == protocol)]
+    if m.empty:
+        return pd.DataFrame(columns=cols)
+    if controller in UNTRAINED:
+        kind = "eval seed"
+        unit = pd.to_numeric(m["eval_seed"], errors="coerce") if "eval_seed" in m else m["seed"]
+        unit = unit.fillna(m["seed"]).astype(int)
+    else:
+        kind, unit = "seed", m["seed"].astype(int)
+    rows = []
+    for u, g in m.groupby(unit.to_numpy(), sort=True):
+        row = {"unit": int(u), "unit_kind": kind, "n_evals": len(g),
+               "has_sanity": bool(g["has_sanity"].all()),
+               "sanity_broken": sorted({b for lst in g["sanity_broken"] for b in lst})}
+        for k in g.columns:
+            if k in cols or k in ("seed", "task", "terrain", "controller", "eval_seed"):
+                continue
+            vals = [x for x in g[k] if x is not None and not (isinstance(x, float) and np.isnan(x))]
+            if vals and all(isinstance(x, (int, float, np.number)) and not isinstance(x, (bool, np.bool_))
+                            for x in vals):
+                row[k] = float(np.mean(vals))
+        rows.append(row)
+    return pd.DataFrame(rows)
+
+
+def seed_values(metrics: pd.DataFrame, task: str, terrain: str, controller: str, key: str,
+                protocol: str = "none") -> pd.Series:
+    """{seed: value} of one metrics.json key for one cell (seeds without it left out)."""
+    st = seed_table(metrics, task, terrain, controller, protocol)
+    if st.empty or key not in st:
+        return pd.Series(dtype=float)
+    return st.set_index("unit")[key].dropna().astype(float)

@@ -1,0 +1,49 @@
+"""Mixing weights from weights.csv: curves over training (figs. 3-4) and final weights (claim 3)."""
+
+from __future__ import annotations
+
+import pandas as pd
+
+# Column of weights.csv holding each figure's weight (see a1_softmix.control.stack).
+W_POS, W_TAU = "joint_position", "torque"
+
+
+def weight_curves(weights: pd.DataFrame, member: str) -> dict[tuple, pd.DataFrame]:
+    """(task, terrain, controller) -> DataFrame(env_step, mean, std, seeds) of one weight over seeds."""
+    out = {}
+    if weights.empty or member not in weights:
+        return out
+    # A row written twice at one step (a run interrupted mid-iteration, before WeightsCSV
+    # dropped such rows on resume) counts once: the last one, from the redone iteration.
+    w = weights.dropna(subset=[member]).drop_duplicates(
+        ["task", "terrain", "controller", "seed", "env_step"], keep="last")
+    for key, g in w.groupby(["task", "terrain", "controller"], sort=True):
+        agg = g.groupby("env_step")[member].agg(["mean", "std", "count"]).reset_index()
+        out[key] = agg.rename(columns={"count": "seeds"}).assign(finished=bool(g["finished"].all()))
+    return out
+
+
+def final_weights(weights: pd.DataFrame) -> pd.DataFrame:
+    """Per finished run (task, terrain, controller, seed): mean of each weight over the last 10%
+    of weights.csv rows (as train.summarize does), plus the last env_step."""
+    if weights.empty or not weights["finished"].any():
+        return pd.DataFrame()
+    keys = ("env_step", "task", "terrain", "controller", "seed", "finished")
+    members = [c for c in weights.columns if c not in keys]
+    rows = []
+    for key, g in weights[weights["finished"]].groupby(["task", "terrain", "controller", "seed"], sort=True):
+        g = g.sort_values("env_step")
+        tail = g.tail(max(1, len(g) // 10))
+        row = dict(zip(("task", "terrain", "controller", "seed"), key))
+        row["last_env_step"] = int(g["env_step"].iloc[-1])
+        for m in members:
+            row[m] = float(tail[m].mean()) if tail[m].notna().any() else float("nan")
+        rows.append(row)
+    return pd.DataFrame(rows)
+
+
+def final_weight(fw: pd.DataFrame, task: str, terrain: str, controller: str, member: str) -> float:
+    if fw.empty or member not in fw:
+        return float("nan")
+    m = fw[(fw.task == task) & (fw.terrain == terrain) & (fw.controller == controller)][member].dropna()
+    return float(m.mean()) if len(m) else float("nan")
