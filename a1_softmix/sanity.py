@@ -20,7 +20,7 @@ FIELDS = (
     "peak_power",  # largest positive motor power summed over joints at one substep [W]
     "energy",  # mechanical energy after the step: kinetic + potential of every link [J]
     "penetration",  # deepest ground contact this step, depth below the surface >= 0 [m]
-    "slip_sum", "stance",  # Σ horizontal contact-point speed of toes in contact [m/s], their count
+    "slip_sum", "stance",  # Σ horizontal contact-point speed of toes pushing > 1 N [m/s], their count
     "contacts", "nontoe",  # ground contact points, and those not on a toe
 )
 COL = {name: i for i, name in enumerate(FIELDS)}

@@ -6,6 +6,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+FOOT_CONTACT_N = 1.0  # a toe pushing on the ground with more than this is in contact [N]
+
 
 @dataclass
 class RobotState:
@@ -45,5 +47,5 @@ class RobotState:
 
     @property
     def foot_contact(self) -> np.ndarray:
-        """(n, 4) bool: the toe pushes on the ground with more than 1 N."""
-        return np.linalg.norm(self.foot_force, axis=-1) > 1.0
+        """(n, 4) bool: the toe pushes on the ground with more than FOOT_CONTACT_N."""
+        return np.linalg.norm(self.foot_force, axis=-1) > FOOT_CONTACT_N

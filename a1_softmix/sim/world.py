@@ -9,7 +9,7 @@ from a1_softmix.sim.bullet import pb, pybullet_data
 
 from a1_softmix import robot
 from a1_softmix.sim import terrain as terrain_mod
-from a1_softmix.sim.state import RobotState
+from a1_softmix.sim.state import FOOT_CONTACT_N, RobotState
 
 
 @dataclass
@@ -24,6 +24,13 @@ class SimConfig:
     # The A1's visual meshes cost 20 MB and 0.35 s per robot and change no physics; only
     # rendering (experiments/render.py) loads them.
     visual_shapes: bool = False
+    # Bullet's implicit friction cone (PyBullet's default, enableConeFriction=1) lets a loaded
+    # toe slide: a dash policy's toes slid forward at 2.5 m/s under > 200 N with a friction
+    # force of 0.8 N per N of load, where Coulomb allows sliding only at μN (μ = 0.5 x 10 = 5
+    # here). Its policy ran 7.1 m/s of real ground; under the pyramid approximation the same
+    # policy runs 2.6 m/s with 0.4 m/s mean slip (results/STATUS.md). False: the pyramid
+    # approximation (two friction directions, each limited by μN).
+    cone_friction: bool = False
 
 
 def spawn_xy(global_ids: np.ndarray, num_total: int, spacing: float) -> np.ndarray:
@@ -68,6 +75,7 @@ class World:
             # is the same whichever world holds it.
             solverResidualThreshold=0.0,
             deterministicOverlappingPairs=1,
+            enableConeFriction=int(sim.cone_friction),
             physicsClientId=c,
         )
         self.spawn = spawn_xy(global_ids, num_total, sim.spacing)
@@ -208,24 +216,28 @@ class World:
                 + robot.GRAVITY * (self._mass * p[:, 2]).sum()
             )
             rows[i, COL["x"]], rows[i, COL["y"]] = pos[0], pos[1]
-            deepest, nontoe, toe_point = 0.0, 0, {}
+            deepest, nontoe, toe_point, toe_push = 0.0, 0, {}, {}
             cps = pb.getContactPoints(bodyA=b, physicsClientId=c)
             for cp in cps:
                 deepest = min(deepest, cp[8])
                 link = cp[3]
                 if link in toes:
+                    toe_push[link] = toe_push.get(link, 0.0) + cp[9]
                     if link not in toe_point or cp[8] < toe_point[link][8]:
                         toe_point[link] = cp
                 else:
                     nontoe += 1
-            slip = 0.0
+            slip, stance = 0.0, 0
             for link, cp in toe_point.items():
+                if toe_push[link] <= FOOT_CONTACT_N:  # grazing, not standing on it
+                    continue
                 k = link + 1  # row of this link in p, v, w
                 vc = v[k] + np.cross(w[k], np.asarray(cp[5]) - p[k])  # contact point on the toe
                 slip += float(np.hypot(vc[0], vc[1]))
+                stance += 1
             rows[i, COL["penetration"]] = -deepest
             rows[i, COL["slip_sum"]] = slip
-            rows[i, COL["stance"]] = len(toe_point)
+            rows[i, COL["stance"]] = stance
             rows[i, COL["contacts"]] = len(cps)
             rows[i, COL["nontoe"]] = nontoe
 

@@ -9,6 +9,10 @@ sim:
   robots_per_world: 16  # 16 per world: 12.7k substeps/s vs 10.3k at 64, 8.9k at 128 (measured)
   solver_iterations: 20
   visual_shapes: false  # meshes only for rendering: 20 MB and 0.35 s per robot otherwise
+  # PyBullet's default implicit friction cone lets loaded toes slide (a dash policy skated at
+  # 7 m/s on it, sim/world.py); false: the pyramid approximation, which holds them. Runs before
+  # commit f5efd0c trained with true (re-evaluate them with env.sim.cone_friction=true actuator=ideal).
+  cone_friction: false
 reset_noise:
   joint_pos: 0.05
   yaw: 0.2
