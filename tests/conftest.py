@@ -34,6 +34,37 @@ def run_module(module: str, *args: str, cwd: Path, timeout: float = 300) -> subp
                           text=True, timeout=timeout)
 
 
+def sanity_rollout(policy_path, *overrides: str, task: str = "dash", seconds: float = 5.0, robots: int = 1):
+    """Drive robots with a policy file (deterministic actions); return the per-step sanity
+    trace (T, n, len(sanity.FIELDS)) and the (T, n) mask of each robot's first episode."""
+    import numpy as np
+    from omegaconf import OmegaConf
+
+    from a1_softmix.envs.batch import RobotBatch, allocate
+    from a1_softmix.metrics import first_episode_mask
+    from a1_softmix.observations import OBS_DIM
+    from a1_softmix.policy import load_policy
+
+    cfg = make_cfg(f"+task={task}", *overrides)
+    spec = batch_spec(cfg, robots, 0)
+    spec.sanity = True
+    buffers = allocate(spec)
+    actor = OmegaConf.to_container(cfg.train.actor, resolve=True)
+    policy = load_policy(policy_path, OBS_DIM, buffers["action"].shape[1], actor)
+    batch = RobotBatch(spec, 0, robots, buffers)
+    trace, done = [], []
+    try:
+        batch.reset_all()
+        for _ in range(int(round(seconds / (spec.sim.dt * spec.sim.decimation)))):
+            buffers["action"][:] = policy(buffers["obs"])
+            batch.step()
+            trace.append(buffers["sanity"].copy())
+            done.append(buffers["terminated"] | buffers["timed_out"])
+    finally:
+        batch.close()
+    return np.array(trace), first_episode_mask(np.array(done))
+
+
 @pytest.fixture
 def cfg_factory():
     return make_cfg

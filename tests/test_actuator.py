@@ -12,14 +12,11 @@ import pytest
 from a1_softmix import robot
 from a1_softmix.config import validate
 from a1_softmix.control.stack import ConfigError
-from a1_softmix.envs.batch import RobotBatch, allocate
-from a1_softmix.observations import OBS_DIM
-from a1_softmix.policy import load_policy
 from a1_softmix.sanity import A1_JOINT_SPEED, COL, real_speed
 from a1_softmix.sim.actuator import Actuator, ActuatorConfig, torque_speed_bounds
 from a1_softmix.sim.terrain import TerrainConfig
 from a1_softmix.sim.world import SimConfig, World
-from tests.conftest import make_cfg, make_spec, run_module
+from tests.conftest import make_cfg, make_spec, run_module, sanity_rollout
 
 FIXTURE = Path(__file__).parent / "fixtures" / "dash_exploit_policy.pt"
 DT = 0.005
@@ -114,27 +111,8 @@ def test_pushing_each_joint_the_way_it_turns_cannot_pass_the_joint_speed_limit(n
 def _real_speed(*overrides: str, seconds: float = 5.0) -> float:
     """World-frame speed [m/s] of one robot under the fixture, from the start to its first
     fall (or the end): a policy that falls at once has not run fast."""
-    from a1_softmix.config import batch_spec
-
-    spec = batch_spec(make_cfg("+task=dash", *overrides), 1, 0)
-    spec.sanity = True
-    buffers = allocate(spec)
-    policy = load_policy(FIXTURE, OBS_DIM, buffers["action"].shape[1], {})
-    batch = RobotBatch(spec, 0, 1, buffers)
-    steps = int(seconds / (spec.sim.dt * spec.sim.decimation))
-    xy, valid = np.zeros((steps, 1, 2)), np.zeros((steps, 1), bool)
-    try:
-        batch.reset_all()
-        alive = True
-        for k in range(steps):
-            buffers["action"][:] = policy(buffers["obs"])
-            batch.step()
-            xy[k, 0] = buffers["sanity"][0, [COL["x"], COL["y"]]]
-            valid[k, 0] = alive
-            alive &= not (buffers["terminated"][0] or buffers["timed_out"][0])
-    finally:
-        batch.close()
-    return float(real_speed(xy, valid, spec.sim.dt * spec.sim.decimation, settle_s=0.0)[0])
+    trace, valid = sanity_rollout(FIXTURE, *overrides, seconds=seconds)
+    return float(real_speed(trace[..., [COL["x"], COL["y"]]], valid, 0.02, settle_s=0.0)[0])
 
 
 def test_the_old_10_m_s_dash_policy_cannot_run_faster_than_4_m_s_under_the_default_motors():
