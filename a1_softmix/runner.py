@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import contextlib
 import csv
+import inspect
 import io
 import os
 import re
@@ -33,11 +34,13 @@ class _ProgressLogger(Logger):
     bar: tqdm | None = None
     times: list[tuple[float, float]]  # (collect_s, learn_s) of each iteration of this session
 
+    csv: "TrainingCSV | None" = None
+
     def log(self, it, *args, **kwargs):  # noqa: D401 - same signature as Logger.log
-        collect = kwargs.get("collect_time", args[2] if len(args) > 2 else None)
-        learn = kwargs.get("learn_time", args[3] if len(args) > 3 else None)
-        if collect is not None and learn is not None:
-            self.times.append((float(collect), float(learn)))
+        a = inspect.signature(Logger.log).bind(self, it, *args, **kwargs).arguments
+        self.times.append((float(a["collect_time"]), float(a["learn_time"])))
+        if self.csv is not None:
+            self.csv.write(it, a, self.rewbuffer, self.lenbuffer)
         with contextlib.redirect_stdout(io.StringIO()):
             super().log(it, *args, **kwargs)
         if self.bar is not None:
@@ -195,3 +198,67 @@ class WeightsCSV:
         if self.names and step % self.every == 0:
             with self.path.open("a", newline="") as f:
                 csv.writer(f).writerow([step, *[f"{m:.6f}" for m in means]])
+
+
+class TrainingCSV:
+    """One row per PPO iteration: reward, episode length, action std, learning rate, losses
+    and the iteration's collection and learning time (the data of the action-std figure,
+    small enough for results/, unlike TensorBoard's event files).
+
+    On resume from iteration ``start``, rows from it on are dropped: they belong to the part
+    of the run that was interrupted before its checkpoint, and will be redone.
+    """
+
+    LOSSES = ("value", "surrogate", "entropy", "bounds")
+    HEADER = ["iteration", "mean_reward", "mean_episode_length", "action_std", "learning_rate",
+              *(f"loss_{k}" for k in LOSSES), "collect_s", "learn_s"]
+
+    def __init__(self, path: Path, start: int = 0):
+        self.path = Path(path)
+        rows = []
+        if self.path.exists():
+            with self.path.open(newline="") as f:
+                rows = [r for r in csv.reader(f)][1:]
+        with self.path.open("w", newline="") as f:
+            w = csv.writer(f)
+            w.writerow(self.HEADER)
+            w.writerows(r for r in rows if r and int(r[0]) < start)
+
+    def write(self, it: int, a: dict, rewards, lengths) -> None:
+        losses = a.get("loss_dict") or {}
+        std = a.get("action_std")
+        row = [it, statistics.mean(rewards) if len(rewards) else "", statistics.mean(lengths) if len(lengths) else "",
+               float(std.mean()) if std is not None else "", a.get("learning_rate", ""),
+               *(losses.get(k, "") for k in self.LOSSES), a["collect_time"], a["learn_time"]]
+        with self.path.open("a", newline="") as f:
+            csv.writer(f).writerow([f"{v:.6g}" if isinstance(v, float) else v for v in row])
+
+
+def training_csv_from_tensorboard(run_dir: Path) -> Path | None:
+    """Write <run_dir>/training.csv from the run's TensorBoard events, for runs started
+    before the trainer wrote it. Columns as TrainingCSV; None if there are no events."""
+    events = sorted(Path(run_dir).glob("events.out.tfevents*"))
+    if not events:
+        return None
+    from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
+
+    tags = {"mean_reward": "Train/mean_reward", "mean_episode_length": "Train/mean_episode_length",
+            "action_std": "Policy/mean_std", "learning_rate": "Loss/learning_rate",
+            **{f"loss_{k}": f"Loss/{k}" for k in TrainingCSV.LOSSES},
+            "collect_s": "Perf/collection_time", "learn_s": "Perf/learning_time"}
+    cols: dict[str, dict[int, float]] = {c: {} for c in tags}
+    for ev in events:  # a resumed run has one file per session; later ones win
+        acc = EventAccumulator(str(ev), size_guidance={"scalars": 0})
+        acc.Reload()
+        have = set(acc.Tags().get("scalars", []))
+        for col, tag in tags.items():
+            if tag in have:
+                cols[col].update({e.step: e.value for e in acc.Scalars(tag)})
+    steps = sorted(set().union(*cols.values()))
+    path = Path(run_dir) / "training.csv"
+    with path.open("w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(TrainingCSV.HEADER)
+        for it in steps:
+            w.writerow([it, *(f"{cols[c][it]:.6g}" if it in cols[c] else "" for c in TrainingCSV.HEADER[1:])])
+    return path

@@ -24,7 +24,7 @@ from a1_softmix import cli
 from a1_softmix.config import batch_spec, register_configs, validate
 from a1_softmix.control.stack import ConfigError, ControllerStack
 from a1_softmix.envs.vecenv import A1VecEnv
-from a1_softmix.runner import Runner, WeightsCSV, checkpoints, interrupt_once
+from a1_softmix.runner import Runner, TrainingCSV, WeightsCSV, checkpoints, interrupt_once
 
 register_configs()
 
@@ -131,6 +131,7 @@ def main(cfg) -> dict | None:
             runner.current_learning_iteration += 1  # model_<it>.pt holds iteration it's update
             print(f"resumed from {ckpt} at iteration {runner.current_learning_iteration}")
         env.step_count = runner.current_learning_iteration * cfg.train.num_steps_per_env
+        runner.logger.csv = TrainingCSV(run_dir / "training.csv", runner.current_learning_iteration)
         env.on_step = WeightsCSV(run_dir / "weights.csv", weight_names, cfg.train.weights_every_steps,
                                  env.step_count)
         try:

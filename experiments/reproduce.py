@@ -18,8 +18,14 @@ from pathlib import Path
 
 import pandas as pd
 
+from a1_softmix.runner import training_csv_from_tensorboard
+
 ROOT = Path(__file__).resolve().parent.parent
 TRACE_ROBOTS = 8
+# The runs trained before the actuator models, pyramid friction and the paper's PPO recipe
+# (legged_gym settings, ideal motors, implicit friction cone): kept for the history in
+# results/STATUS.md and the action-std figure, never mixed into the tables.
+LEGACY = ROOT / "results" / "runs_legacy"
 
 
 @dataclass
@@ -47,7 +53,8 @@ def stages(scale: str, out: Path) -> list[Stage]:
         Stage("evaluate the MPC (velocity x flat,uneven)", [*evaluate, "+experiment=mpc", s], 0.3),
         Stage("evaluate the no-torque ablation", [*evaluate, "+experiment=ablation", s], 0.08),
         Stage("figures, tables, report",
-              ["-m", "experiments.report", "--runs", str(runs), "--out", str(out)], 0.01),
+              ["-m", "experiments.report", "--runs", str(runs), "--out", str(out),
+               *(["--legacy", str(LEGACY)] if scale == "paper" and LEGACY.is_dir() else [])], 0.01),
         Stage("collect policies and summaries", ["collect", str(runs), str(out)], 0.01),
         Stage("GIFs of every policy", ["gifs", str(runs), str(out / "gifs"), "4.0" if scale == "paper" else "0.4"],
               0.02),
@@ -56,11 +63,13 @@ def stages(scale: str, out: Path) -> list[Stage]:
 
 def collect(runs: Path, out: Path) -> None:
     """Copy what a reader needs (no logs, no checkpoints) from runs/ into out/runs/."""
-    keep = ("summary.json", "weights.csv", "policy.pt")
+    keep = ("summary.json", "weights.csv", "training.csv", "policy.pt")
     for run in sorted(runs.glob("*/seed*")):
         if not (run / "summary.json").exists() and any(run.glob("model_*.pt")):
             continue  # still training: only its finished outputs belong in results/
         dst = out / "runs" / run.parent.name / run.name
+        if not (run / "training.csv").exists():
+            training_csv_from_tensorboard(run)  # runs started before the trainer wrote it
         for name in keep:
             if (run / name).exists():
                 dst.mkdir(parents=True, exist_ok=True)

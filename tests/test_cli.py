@@ -32,6 +32,12 @@ def test_train_writes_checkpoints_policy_weights_and_summary(trained):
     assert (d / "policy.pt").exists()
     assert (d / ".hydra" / "config.yaml").exists()
     assert list(d.glob("events.out.tfevents*"))
+    import pandas as pd
+
+    log = pd.read_csv(d / "training.csv")
+    assert list(log.iteration) == [0, 1]
+    assert ((log.action_std - 1.0).abs() < 0.1).all() and (log.learning_rate > 0).all()
+    assert (log.collect_s > 0).all() and (log.loss_bounds >= 0).all()
     header = (d / "weights.csv").read_text().splitlines()[0]
     assert header == "env_step,joint_position,ik,torque,pd"
     summary = json.loads((d / "summary.json").read_text())
@@ -65,6 +71,8 @@ def test_longer_run_resumes_from_the_last_checkpoint(trained):
     r = run_module("a1_softmix.train", "+task=velocity", *SMOKE, "train.max_iterations=3", cwd=trained)
     assert r.returncode == 0, r.stderr[-2000:]
     assert "resumed from" in r.stdout and "model_1.pt at iteration 2" in r.stdout
+    iterations = [int(line.split(",")[0]) for line in (_run_dir(trained) / "training.csv").read_text().splitlines()[1:]]
+    assert iterations == [0, 1, 2]  # one row per iteration across the resume
     assert (_run_dir(trained) / "model_2.pt").exists()
 
 
@@ -204,3 +212,21 @@ def test_ctrl_c_saves_a_whole_checkpoint_despite_a_second_signal_and_leaves_no_w
     assert not list(run.glob("*.tmp"))
     time.sleep(0.5)
     assert [c.pid for c in children if c.is_running() and c.status() != psutil.STATUS_ZOMBIE] == []
+
+
+def test_training_csv_rebuilt_from_tensorboard_matches_the_one_the_trainer_wrote(trained, tmp_path):
+    """Runs started before the trainer wrote training.csv get it from their event files."""
+    import shutil
+
+    import pandas as pd
+
+    from a1_softmix.runner import training_csv_from_tensorboard
+
+    d = tmp_path / "run"
+    shutil.copytree(_run_dir(trained), d)
+    written = pd.read_csv(d / "training.csv")
+    (d / "training.csv").unlink()
+    rebuilt = pd.read_csv(training_csv_from_tensorboard(d))
+    assert list(rebuilt.iteration) == list(written.iteration)
+    for col in ("action_std", "mean_reward", "learning_rate", "loss_value"):
+        pd.testing.assert_series_equal(rebuilt[col], written[col], rtol=1e-4, check_names=False)

@@ -5,21 +5,24 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+import pandas as pd
+
 from . import claims as C
 from . import figures as F
 from .readme import write_readme
-from .runs import load_all_traces, load_metrics, load_summaries, load_traces, load_weights
+from .runs import load_all_traces, load_metrics, load_summaries, load_traces, load_training, load_weights
 from .tables import make_table3, make_table4, seeds3, seeds4, table3_markdown, table4_markdown, write_table
 from .weights import final_weights
 
 
-def build(runs_root: Path, out: Path) -> dict:
+def build(runs_root: Path, out: Path, legacy_root: Path | None = None) -> dict:
     out.mkdir(parents=True, exist_ok=True)
     summaries, metrics, weights = load_summaries(runs_root), load_metrics(runs_root), load_weights(runs_root)
     t3, t4 = make_table3(metrics), make_table4(metrics)
     write_table(t3, table3_markdown(t3, metrics), out / "table3", seeds3(metrics))
     write_table(t4, table4_markdown(t4, metrics), out / "table4", seeds4(metrics))
     fw = final_weights(weights)
+    legacy = load_summaries(legacy_root) if legacy_root is not None else pd.DataFrame()
     tr_all = load_all_traces(runs_root, "dash", "flat", "proposed", "none")
     tr_none = tr_all[min(tr_all)] if tr_all else None
     seed = int(tr_none.seed.iloc[0]) if tr_none is not None else None
@@ -35,6 +38,8 @@ def build(runs_root: Path, out: Path) -> dict:
          "dash torque weight and foot contacts", "no dash/flat/proposed eval/none traces.csv"),
         ("fig6_no_torque_ablation.png", lambda p: F.plot_no_torque(tr_none, tr_abl, p),
          "dash with vs without the torque path", "needs dash/flat/proposed traces of eval/none and eval/no_torque"),
+        ("fig_action_std.png", lambda p: F.plot_action_std(load_training(runs_root), legacy, p),
+         "exploration std over training, beside the earlier runs' final std", "no training.csv"),
     ]
     for name, fn, caption, missing in specs:
         ok = fn(out / name)
@@ -62,7 +67,9 @@ def main(argv: list[str] | None = None) -> dict:
     ap = argparse.ArgumentParser(description=doc.split("\n\n")[0])
     ap.add_argument("--runs", type=Path, default=Path("runs/paper"), help="directory of <task>_<terrain>_<controller>/")
     ap.add_argument("--out", type=Path, default=Path("results"), help="where the tables, figures, README go")
+    ap.add_argument("--legacy", type=Path, default=None,
+                    help="earlier runs (results/runs_legacy) whose final action std the std figure shows")
     a = ap.parse_args(argv)
     if not a.runs.is_dir():
         print(f"note: --runs {a.runs} does not exist; every run is 'not run'")
-    return build(a.runs, a.out)
+    return build(a.runs, a.out, a.legacy)

@@ -1,4 +1,5 @@
-"""Figures 3-6: weights over training, the dash's torque weight vs foot contacts, the no-torque ablation.
+"""Figures 3-6: weights over training, the dash's torque weight vs foot contacts, the no-torque
+ablation; and the exploration std over training of every run.
 
 Each plot_* returns False (and writes nothing) when it has no data."""
 
@@ -127,6 +128,35 @@ def plot_no_torque(tr_none: pd.DataFrame, tr_abl: pd.DataFrame, path: Path) -> b
     a2.grid(alpha=0.3)
     a2.legend(fontsize=7, loc="best")
     fig.suptitle("Fig. 6: dash, proposed policy with vs without the torque command")
+    fig.tight_layout()
+    fig.savefig(path, dpi=DPI)
+    plt.close(fig)
+    return True
+
+
+def plot_action_std(training: pd.DataFrame, legacy: pd.DataFrame, path: Path) -> bool:
+    """Mean action std per iteration of each run (training.csv), and as one marker at its last
+    iteration the final std of each earlier run (legacy summary.json: final_action_std)."""
+    have_legacy = len(legacy) and "final_action_std" in legacy
+    if not len(training) and not have_legacy:
+        return False
+    fig, ax = plt.subplots(figsize=FIGSIZE)
+    if len(training):
+        for (task, terrain, controller, seed, setup), g in training.groupby(
+                ["task", "terrain", "controller", "seed", "setup"]):
+            ax.plot(g.iteration, g.action_std, lw=1.4,
+                    label=f"{run_label(task, terrain, controller)} seed {seed} ({setup})")
+    if have_legacy:
+        for r in legacy.dropna(subset=["final_action_std"]).itertuples():
+            ax.plot([r.iterations - 1], [r.final_action_std], marker="o", ls="none",
+                    label=f"{run_label(r.task, r.terrain, r.controller)} seed {r.seed} final "
+                          f"(legged_gym, ideal; earlier physics)")
+    ax.set_xlabel("PPO iteration")
+    ax.set_ylabel("mean action std [-] (actions clipped to [-1, 1])")
+    ax.set_ylim(bottom=0.0)
+    ax.set_title("exploration noise over training")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7, loc="best")
     fig.tight_layout()
     fig.savefig(path, dpi=DPI)
     plt.close(fig)

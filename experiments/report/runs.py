@@ -107,6 +107,26 @@ def load_summaries(root: Path) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
+def setup_label(summary: dict | None) -> str:
+    """'isaacgymenvs, a1_motor' from a summary.json; runs from before recipes and actuator
+    models were recorded trained with legged_gym's PPO settings on the ideal physics."""
+    s = summary or {}
+    actuator = (s.get("actuator") or {}).get("name", "ideal") if isinstance(s.get("actuator"), dict) else "ideal"
+    return f"{s.get('recipe', 'legged_gym')}, {actuator}"
+
+
+def load_training(root: Path) -> pd.DataFrame:
+    """Every run's training.csv (one row per PPO iteration) with task, terrain, controller,
+    seed and setup (``setup_label``) columns; empty if no run has one."""
+    frames = []
+    for r in find_runs(root).itertuples():
+        df = _read_csv(r.path / "training.csv")
+        if df is not None and len(df):
+            frames.append(df.assign(task=r.task, terrain=r.terrain, controller=r.controller, seed=r.seed,
+                                    setup=setup_label(read_json(r.path / "summary.json"))))
+    return pd.concat(frames, ignore_index=True) if frames else pd.DataFrame()
+
+
 def load_metrics(root: Path) -> pd.DataFrame:
     """One row per eval/<tag>/metrics.json: task, terrain, controller, seed, tag, protocol,
     eval_path, has_sanity, sanity_broken + its keys.
