@@ -24,7 +24,7 @@ from hydra.core.hydra_config import HydraConfig
 from omegaconf import OmegaConf
 
 from a1_softmix import cli, robot, sanity
-from a1_softmix.config import batch_spec, register_configs, validate
+from a1_softmix.config import EvalConfig, batch_spec, register_configs, validate
 from a1_softmix.control.stack import ConfigError, ControllerStack
 from a1_softmix.envs.pool import RobotPool
 from a1_softmix.metrics import air_times, first_episode_mask, rmse, running_air_time
@@ -34,13 +34,19 @@ from a1_softmix.runner import progress_bar
 from a1_softmix.sim.actuator import Actuator
 
 register_configs()
+DEFAULT_EVAL_SEED = EvalConfig.seed  # conf/eval/default.yaml's seed
 
 
-def _eval_tag(ablation, command) -> str:
+def _eval_tag(ablation, command, seed=None) -> str:
+    """Evaluation directory name: <ablation>[_cmd<vx>_<vy>_<wz>][_seed<eval seed>], the seed
+    only when it is not the protocol's default, so evaluations under other seeds (the MPC's
+    confidence interval) sit beside the default one instead of replacing it."""
     tag = str(ablation)
     if command is not None and str(command) not in ("None", "null"):
         vals = list(command) if not isinstance(command, str) else command.strip("[]").split(",")
         tag += "_cmd" + "_".join(f"{float(v):g}" for v in vals)
+    if seed is not None and int(seed) != DEFAULT_EVAL_SEED:
+        tag += f"_seed{int(seed)}"
     return tag
 
 

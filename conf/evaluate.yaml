@@ -5,7 +5,7 @@ defaults:
 
 hydra:
   run:
-    dir: runs/${scale}/${run_name}/seed${seed}/eval/${a1.eval_tag:${ablation},${eval.command}}
+    dir: runs/${scale}/${run_name}/seed${seed}/eval/${a1.eval_tag:${ablation},${eval.command},${eval.seed}}
   sweep:
     dir: runs/${scale}
-    subdir: ${run_name}/seed${seed}/eval/${a1.eval_tag:${ablation},${eval.command}}
+    subdir: ${run_name}/seed${seed}/eval/${a1.eval_tag:${ablation},${eval.command},${eval.seed}}

@@ -108,3 +108,11 @@ def test_committed_results_are_not_hidden_by_gitignore():
     check = lambda p: subprocess.run([git, "check-ignore", "-q", "--no-index", p], cwd=root).returncode  # noqa: E731
     assert check("results/runs/velocity_flat_proposed/seed1/policy.pt") == 1  # 1: not ignored
     assert check("runs/paper/velocity_flat_proposed/seed1/model_0.pt") == 0
+
+
+def test_eval_directory_names_the_eval_seed_only_when_it_is_not_the_default():
+    from a1_softmix.evaluate import _eval_tag
+
+    assert _eval_tag("none", None, 12345) == "none"
+    assert _eval_tag("none", None, 7) == "none_seed7"
+    assert _eval_tag("no_torque", "[1.6,0,0]", 12346) == "no_torque_cmd1.6_0_0_seed12346"
