@@ -174,6 +174,19 @@ def checkpoints(run_dir: Path) -> list[tuple[int, Path]]:
     return sorted(out)
 
 
+def restart_csv(path: Path, header: list[str], keep) -> None:
+    """Rewrite a per-step CSV with ``header`` and only the rows whose first column (an int)
+    passes ``keep``: on resume, the rows of the interrupted, unsaved part go."""
+    rows = []
+    if path.exists():
+        with path.open(newline="") as f:
+            rows = [r for r in csv.reader(f)][1:]
+    with path.open("w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(header)
+        w.writerows(r for r in rows if r and keep(int(r[0])))
+
+
 class WeightsCSV:
     """Appends the robots' mean mixing weights every ``every`` env steps.
 
@@ -185,14 +198,7 @@ class WeightsCSV:
         self.path, self.names, self.every = Path(path), names, every
         if not names:
             return
-        rows = []
-        if self.path.exists():
-            with self.path.open(newline="") as f:
-                rows = [r for r in csv.reader(f)][1:]
-        with self.path.open("w", newline="") as f:
-            w = csv.writer(f)
-            w.writerow(["env_step", *names])
-            w.writerows(r for r in rows if r and int(r[0]) <= start_step)
+        restart_csv(self.path, ["env_step", *names], lambda first: first <= start_step)
 
     def __call__(self, step: int, means) -> None:
         if self.names and step % self.every == 0:
@@ -215,14 +221,7 @@ class TrainingCSV:
 
     def __init__(self, path: Path, start: int = 0):
         self.path = Path(path)
-        rows = []
-        if self.path.exists():
-            with self.path.open(newline="") as f:
-                rows = [r for r in csv.reader(f)][1:]
-        with self.path.open("w", newline="") as f:
-            w = csv.writer(f)
-            w.writerow(self.HEADER)
-            w.writerows(r for r in rows if r and int(r[0]) < start)
+        restart_csv(self.path, self.HEADER, lambda first: first < start)
 
     def write(self, it: int, a: dict, rewards, lengths) -> None:
         losses = a.get("loss_dict") or {}

@@ -22,6 +22,17 @@ from .weights import W_POS, W_TAU, weight_curves  # noqa: E402
 DPI, FIGSIZE = 120, (7, 4)
 
 
+def _finish(fig, ax, title: str, path: Path, fontsize: int) -> bool:
+    """Title, grid and legend; write the figure and close it."""
+    ax.set_title(title)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=fontsize, loc="best")
+    fig.tight_layout()
+    fig.savefig(path, dpi=DPI)
+    plt.close(fig)
+    return True
+
+
 def _plot_curves(curves: dict, ylabel: str, title: str, path: Path) -> bool:
     if not curves:
         return False
@@ -37,13 +48,7 @@ def _plot_curves(curves: dict, ylabel: str, title: str, path: Path) -> bool:
     ax.set_xlabel("training env steps per robot (policy steps of 0.02 s)")
     ax.set_ylabel(ylabel)
     ax.set_ylim(-0.02, 1.02)
-    ax.set_title(title)
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=8, loc="best")
-    fig.tight_layout()
-    fig.savefig(path, dpi=DPI)
-    plt.close(fig)
-    return True
+    return _finish(fig, ax, title, path, fontsize=8)
 
 
 def plot_w_pos(weights: pd.DataFrame, path: Path) -> bool:
@@ -154,10 +159,4 @@ def plot_action_std(training: pd.DataFrame, legacy: pd.DataFrame, path: Path) ->
     ax.set_xlabel("PPO iteration")
     ax.set_ylabel("mean action std [-] (actions clipped to [-1, 1])")
     ax.set_ylim(bottom=0.0)
-    ax.set_title("exploration noise over training")
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=7, loc="best")
-    fig.tight_layout()
-    fig.savefig(path, dpi=DPI)
-    plt.close(fig)
-    return True
+    return _finish(fig, ax, "exploration noise over training", path, fontsize=7)
