@@ -17,6 +17,7 @@ from omegaconf import MISSING, OmegaConf
 from a1_softmix.control.stack import ABLATIONS, ConfigError, ControllerStack, StackConfig
 from a1_softmix.envs.batch import BatchSpec, ResetNoise
 from a1_softmix.sim.actuator import Actuator, ActuatorConfig
+from a1_softmix.sim import terrain as terrain_mod
 from a1_softmix.sim.terrain import TerrainConfig
 from a1_softmix.sim.world import SimConfig
 from a1_softmix.tasks.task import Task, TaskConfig
@@ -116,8 +117,7 @@ def validate(cfg, num_envs: int | None = None) -> None:
         raise ConfigError(f"train.export={cfg.train.export!r}: allowed: jit, onnx, none")
     if cfg.ablation not in ABLATIONS:
         raise ConfigError(f"ablation={cfg.ablation!r} is not allowed; allowed: {', '.join(ABLATIONS)}")
-    if cfg.terrain.grid <= 0 or cfg.terrain.height_range < 0:
-        raise ConfigError("terrain.grid must be > 0 and terrain.height_range >= 0")
+    terrain_mod.check(cfg.terrain)
     if cfg.eval.episode_s is not None and not cfg.eval.episode_s > 0:
         raise ConfigError(f"eval.episode_s={cfg.eval.episode_s}: must be > 0 [s] or null")
     if cfg.eval.command is not None and len(cfg.eval.command) != 3:

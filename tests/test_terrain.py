@@ -171,3 +171,52 @@ def test_clipped_heightfield_never_dips_below_the_plane(client):
     z = _ray_heights(client, x, y)
     assert (raw < 0).mean() > 0.4  # half the paper's heights lie below z = 0 ...
     np.testing.assert_allclose(z, np.maximum(raw, 0.0), atol=1e-6)  # ... and are raised to it
+
+
+@pytest.mark.parametrize("uneven, plane_z, ok", [
+    (True, 0.0, True), (True, -0.03, True), (True, 0.01, False), (False, 0.0, True), (False, -0.03, False),
+])
+def test_plane_height_must_lie_at_or_below_the_fields_lowest_point(uneven, plane_z, ok):
+    from a1_softmix.control.stack import ConfigError
+
+    cfg = TerrainConfig(uneven=uneven, plane_z=plane_z)
+    if ok:
+        terrain.check(cfg)
+    else:
+        with pytest.raises(ConfigError, match="terrain.plane_z"):
+            terrain.check(cfg)
+
+
+def _plane_and_field_contacts(plane_z: float) -> tuple[int, int]:
+    """Ground contact points on the plane and on the field, summed over 2 s, of 8 robots on
+    the clipped heightfield (half its cells raised to z = 0) driven by PPO-like exploration
+    noise: actions N(0, 1) clipped to [-1, 1], seed 0."""
+    from a1_softmix.envs.batch import RobotBatch, allocate
+    from tests.conftest import make_spec
+
+    spec = make_spec("terrain=uneven", f"terrain.plane_z={plane_z}", num_envs=8)
+    buf = allocate(spec)
+    batch = RobotBatch(spec, 0, 8, buf)
+    rng = np.random.default_rng(0)
+    on_plane = on_field = 0
+    try:
+        batch.reset_all()
+        for _ in range(100):
+            buf["action"][:] = np.clip(rng.normal(0.0, 1.0, buf["action"].shape), -1, 1)
+            batch.step()
+            for w, _ in batch.worlds:
+                plane, field = w.ground
+                for b in w.bodies:
+                    on_plane += len(pb.getContactPoints(bodyA=b, bodyB=plane, physicsClientId=w.client))
+                    on_field += len(pb.getContactPoints(bodyA=b, bodyB=field, physicsClientId=w.client))
+    finally:
+        batch.close()
+    return on_plane, on_field
+
+
+def test_a_plane_at_z0_touches_links_on_clipped_cells_a_second_time_and_one_below_rarely():
+    at_zero, field_at_zero = _plane_and_field_contacts(0.0)
+    below, field_below = _plane_and_field_contacts(-0.03)
+    assert at_zero > 0.3 * field_at_zero  # measured: 2148 plane against 3448 field contacts
+    assert below < 0.2 * at_zero  # measured: 309; only links more than 1 cm deep reach it
+    assert abs(field_below - field_at_zero) < 0.1 * field_at_zero  # the field holds the same

@@ -32,6 +32,10 @@ class TerrainConfig:
     # underside and are held down by it (seen with the MPC: 6 of 64 robots caught).
     # Clipping keeps the same surface at every grid point and leaves no gap.
     clip_to_plane: bool = True
+    # Height of the plane [m]. Flat ground: 0, the ground itself. Uneven ground: at or below
+    # the field's lowest point (0 when clipped), where it catches what tunnels through the
+    # field; at 0 it touches every link on a clipped cell a second time.
+    plane_z: float = 0.0
 
 
 def heightfield_heights(cfg: TerrainConfig, half_extent: float) -> np.ndarray:
@@ -51,6 +55,19 @@ def surface_heights(cfg: TerrainConfig, half_extent: float) -> np.ndarray:
     return np.maximum(h, 0.0) if cfg.clip_to_plane else h
 
 
+def check(cfg: TerrainConfig) -> None:
+    """Raise ConfigError naming the key when the ground config is not allowed."""
+    from a1_softmix.control.stack import ConfigError
+
+    if cfg.grid <= 0 or cfg.height_range < 0:
+        raise ConfigError("terrain.grid must be > 0 and terrain.height_range >= 0")
+    lowest = (0.0 if cfg.clip_to_plane else -cfg.height_range) if cfg.uneven else 0.0
+    if cfg.uneven and cfg.plane_z > lowest:
+        raise ConfigError(f"terrain.plane_z={cfg.plane_z}: must be <= {lowest} (the field's lowest point)")
+    if not cfg.uneven and cfg.plane_z != 0.0:
+        raise ConfigError(f"terrain.plane_z={cfg.plane_z}: flat ground is the plane at 0; allowed: 0.0")
+
+
 def _ground_part(client: int, body: int, cfg: TerrainConfig) -> None:
     pb.changeDynamics(
         body, -1, lateralFriction=cfg.friction, restitution=cfg.restitution, physicsClientId=client
@@ -66,7 +83,7 @@ def build_ground(client: int, cfg: TerrainConfig, half_extent: float) -> list[in
             heightfield covers it plus ``cfg.margin`` on every side.
     """
     pb.setAdditionalSearchPath(pybullet_data.getDataPath(), physicsClientId=client)
-    plane = pb.loadURDF("plane.urdf", physicsClientId=client)
+    plane = pb.loadURDF("plane.urdf", [0.0, 0.0, cfg.plane_z], physicsClientId=client)
     _ground_part(client, plane, cfg)
     bodies = [plane]
     if cfg.uneven:
