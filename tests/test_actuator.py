@@ -12,14 +12,16 @@ import pytest
 from a1_softmix import robot
 from a1_softmix.config import validate
 from a1_softmix.control.stack import ConfigError
-from a1_softmix.sanity import A1_JOINT_SPEED, COL, real_speed
+from a1_softmix.sanity import A1_JOINT_SPEED, COL
 from a1_softmix.sim.actuator import Actuator, ActuatorConfig, torque_speed_bounds
 from a1_softmix.sim.terrain import TerrainConfig
 from a1_softmix.sim.world import SimConfig, World
 from tests.conftest import make_cfg, make_spec, run_module, sanity_rollout
 
 FIXTURE = Path(__file__).parent / "fixtures" / "dash_exploit_policy.pt"
-DT = 0.005
+# The physics before commit f5efd0c: ideal motors, PyBullet's friction cone, a 5 ms step.
+OLD_PHYSICS = ("actuator=ideal", "env.sim.cone_friction=true", "env.sim.dt=0.005", "env.sim.decimation=4")
+DT = SimConfig().dt  # [s]
 
 
 def _actuator(name: str) -> Actuator:
@@ -85,7 +87,7 @@ def test_free_thigh_at_full_torque_approaches_and_never_exceeds_its_no_load_spee
     thigh = 1  # FR thigh: 0.9 -> 4.19 rad of travel before its limit
     full = np.zeros((1, 12))
     full[0, thigh] = 1e3  # clipped to the effort limit
-    speed = _drive(act, lambda dq: full, steps=24)[:, thigh]  # 0.12 s
+    speed = _drive(act, lambda dq: full, steps=int(round(0.12 / DT)))[:, thigh]  # 0.12 s
     assert speed.max() <= 21.0 * (1 + 1e-6)
     assert speed.max() >= 0.9 * 21.0  # the curve's time constant is ~20 ms here
 
@@ -100,7 +102,7 @@ def test_pushing_each_joint_the_way_it_turns_cannot_pass_the_joint_speed_limit(n
     def along(dq):
         return np.where(np.abs(dq) > 1e-3, np.sign(dq), kick) * act.effort_limit
 
-    fastest = np.abs(_drive(act, along, steps=400)).max(axis=0)
+    fastest = np.abs(_drive(act, along, steps=int(round(2.0 / DT)))).max(axis=0)
     within = bool((fastest <= act.velocity_limit * (1 + 1e-6)).all() and (fastest <= 52.4 * 1.000001).all())
     real = bool((fastest <= 1.01 * A1_JOINT_SPEED).all())  # what a real A1 could do
     assert (within and (real or name == "urdf")) == passes, fastest
@@ -112,15 +114,16 @@ def _real_speed(*overrides: str, seconds: float = 5.0) -> float:
     """World-frame speed [m/s] of one robot under the fixture, from the start to its first
     fall (or the end): a policy that falls at once has not run fast."""
     trace, valid = sanity_rollout(FIXTURE, *overrides, seconds=seconds)
-    return float(real_speed(trace[..., [COL["x"], COL["y"]]], valid, 0.02, settle_s=0.0)[0])
+    xy = trace[valid[:, 0], 0][:, [COL["x"], COL["y"]]]  # the first episode, however short
+    return float(np.linalg.norm(xy[-1] - xy[0]) / (len(xy) * 0.02))
 
 
 def test_the_old_10_m_s_dash_policy_cannot_run_faster_than_4_m_s_under_the_default_motors():
     assert _real_speed() <= 4.0
 
 
-def test_the_old_10_m_s_dash_policy_still_runs_away_under_the_ideal_actuator():
-    assert _real_speed("actuator=ideal") > 8.0  # the fixture is the exploit it stands for
+def test_the_old_10_m_s_dash_policy_still_runs_away_under_the_physics_it_was_trained_on():
+    assert _real_speed(*OLD_PHYSICS) > 8.0  # the fixture is the exploit it stands for
 
 
 def test_default_actuator_is_the_a1_motor_and_the_torque_action_spans_its_limits():

@@ -14,8 +14,8 @@ from a1_softmix.sim.state import FOOT_CONTACT_N, RobotState
 
 @dataclass
 class SimConfig:
-    dt: float = 0.005  # physics step [s]
-    decimation: int = 4  # physics steps per policy step (policy dt 0.02 s)
+    dt: float = 0.0025  # physics step [s] (conf/env/default.yaml says why not 5 ms)
+    decimation: int = 8  # physics steps per policy step (policy dt 0.02 s)
     spacing: float = 1.5  # distance between spawn points [m]
     robots_per_world: int = 16  # larger worlds slow PyBullet down (measured: 64 -> 0.8x)
     # 20 instead of PyBullet's 50: 1.1x faster on flat, 1.4x on uneven ground (measured with

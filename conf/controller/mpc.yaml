@@ -9,7 +9,7 @@ members:
     # MPC
     horizon: 10              # steps
     mpc_dt: 0.025            # MPC step [s]
-    solve_every: 2           # physics substeps per MPC solve (100 Hz at dt 0.005 s)
+    solve_period: 0.01       # one MPC solve every 10 ms (100 Hz), whatever the physics step [s]
     mass: null               # [kg]; null: sum of the URDF link masses (12.458)
     inertia: null            # 3x3 [kg m^2]; null: URDF composite inertia, standing pose
     # roll, pitch, yaw, x, y, z, wx, wy, wz, vx, vy, vz

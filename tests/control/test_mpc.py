@@ -294,7 +294,7 @@ def test_solve_times_ring_buffer():
     state = _standing(2)
     ctrl.reset(np.arange(2), state)
     ctrl.process(np.zeros((2, 0)), state)
-    for _ in range(4):  # solve_every 2: two MPC steps
+    for _ in range(4):  # solve_period 0.01 s at dt 0.005: two MPC steps
         ctrl.output(state)
     assert isinstance(ctrl.solve_times, np.ndarray) and ctrl.solve_times.shape == (SOLVE_TIMES_LEN,)
     t = ctrl.solve_times_valid()

@@ -80,7 +80,7 @@ class MPCController(Controller):
         # MPC
         horizon: int = 10  # steps
         mpc_dt: float = 0.025  # MPC step [s]
-        solve_every: int = 2  # physics substeps per MPC solve (2 at 5 ms = 100 Hz)
+        solve_period: float = 0.01  # MPC solve every this many seconds (100 Hz) [s]
         mass: float | None = None  # [kg]; None: sum of the URDF's link masses
         inertia: list | None = None  # (3, 3) [kg m²]; None: URDF composite, standing pose
         weights: list = field(
@@ -126,6 +126,7 @@ class MPCController(Controller):
             params = self.Params(**params)
         super().__init__(num_envs, params, dt)
         p = params
+        self.solve_every = max(1, int(round(p.solve_period / dt)))  # physics substeps per solve
         model = body_model()
         self.mass = float(p.mass) if p.mass is not None else model.mass
         inertia = np.array(p.inertia, dtype=np.float64) if p.inertia is not None else model.inertia
@@ -224,7 +225,7 @@ class MPCController(Controller):
         self.ground_pts = np.where(on_ground, contact_pt, self.ground_pts)
         plane = ground.fit_plane(self.ground_pts)
         footholds = self._footholds(cmd, kin, plane)
-        if self.substep % p.solve_every == 0:
+        if self.substep % self.solve_every == 0:
             self._solve(state, cmd, kin, footholds, plane, loaded)
         tau = self._torques(state, kin, loaded, sched, footholds)
         self.gait.advance(self.dt, ~self.landing)
