@@ -29,7 +29,8 @@ def test_defaults_are_the_papers_proposed_mix_at_paper_scale():
     cfg = make_cfg("+task=velocity")
     assert cfg.controller.name == "proposed" and cfg.terrain.name == "flat"
     assert cfg.env.num_envs == 256 and cfg.train.max_iterations == 2000 and cfg.train.num_steps_per_env == 24
-    assert cfg.env.sim.dt == 0.005 and cfg.env.sim.decimation == 4
+    assert cfg.env.sim.dt == 0.0025 and cfg.env.sim.decimation == 8  # policy step 0.02 s
+    assert cfg.actuator.name == "a1_motor" and cfg.train.recipe == "isaacgymenvs" and not cfg.env.sim.cone_friction
     assert cfg.train.actor.hidden_dims == [256, 128, 64] and cfg.train.actor.activation == "elu"
 
 

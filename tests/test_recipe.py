@@ -91,6 +91,7 @@ def test_the_bounds_loss_enters_the_ppo_update_and_pulls_the_mean_back(tmp_path)
             head.weight.zero_()
             head.bias.fill_(2.0)  # every action mean at 2.0: 0.81 per action dim
         alg.symmetry.mirror_loss_coeff = 1000.0  # the bounds term dominates the gradient
+        alg.schedule = "fixed"  # no KL-driven lr cut: this test is about the gradient's direction
         losses = {}
         update = alg.update
         alg.update = lambda: losses.update(update()) or losses
