@@ -220,3 +220,37 @@ def test_a_plane_at_z0_touches_links_on_clipped_cells_a_second_time_and_one_belo
     assert at_zero > 0.02 * field_at_zero  # measured: 108 plane against 1253 field contacts (2.5 ms)
     assert below <= 0.2 * at_zero  # measured: 0; only links more than 1 cm deep could reach it
     assert abs(field_below - field_at_zero) < 0.1 * field_at_zero  # the field holds the same
+
+
+def test_no_link_of_robots_driven_by_random_actions_sinks_2_cm_below_the_uneven_surface():
+    """U(-1, 1) actions for 10 s (4 robots, seed 0) on the default uneven ground: the bottom
+    of every link's bounding box stays within 2 cm of the lowest surface point under it
+    (grid points of its footprint, one cell wider). Measured: 1.05 cm (16 robots: 1.53 cm;
+    at the earlier 5 ms step, 4.0 cm)."""
+    from a1_softmix.envs.batch import RobotBatch, allocate
+    from a1_softmix.sim.world import spacing_extent
+    from tests.conftest import make_spec
+
+    spec = make_spec("terrain=uneven", num_envs=4)
+    h = terrain.surface_heights(spec.terrain, 0.5 * spacing_extent(4, spec.sim.spacing) + spec.terrain.margin)
+    n, g = h.shape[0], spec.terrain.grid
+    cell = lambda v: int(np.floor(v / g + 0.5 * (n - 1)))  # noqa: E731 - grid index of a coordinate
+    buf = allocate(spec)
+    batch = RobotBatch(spec, 0, 4, buf)
+    rng = np.random.default_rng(0)
+    deepest = 0.0
+    try:
+        batch.reset_all()
+        for _ in range(500):
+            buf["action"][:] = rng.uniform(-1.0, 1.0, buf["action"].shape)
+            batch.step()
+            for w, _ in batch.worlds:
+                for b in w.bodies:
+                    for link in range(-1, pb.getNumJoints(b, physicsClientId=w.client)):
+                        lo, hi = pb.getAABB(b, link, physicsClientId=w.client)
+                        rows = slice(max(cell(lo[1]) - 1, 0), cell(hi[1]) + 2)
+                        cols = slice(max(cell(lo[0]) - 1, 0), cell(hi[0]) + 2)
+                        deepest = max(deepest, h[rows, cols].min() - lo[2])
+    finally:
+        batch.close()
+    assert deepest <= 0.02
