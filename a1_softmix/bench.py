@@ -34,6 +34,7 @@ from a1_softmix.config import CONF_DIR, batch_spec, register_configs, validate
 from a1_softmix.envs.pool import RobotPool
 from a1_softmix.envs.vecenv import A1VecEnv
 from a1_softmix.sim.bullet import pb
+from a1_softmix.sim.actuator import Actuator
 from a1_softmix.sim.world import World
 
 DEFAULTS = {"robots": 32, "steps": 150, "paper_envs": 256, "paper_iterations": 3, "mpc_robots": 4,
@@ -52,7 +53,8 @@ def bare_loop(cfg, n: int, steps: int) -> float:
     """Robot substeps/s of read joints -> PD to the standing pose -> torque -> step."""
     spec = batch_spec(cfg, n, 0)
     per = spec.sim.robots_per_world
-    worlds = [World(np.arange(a, min(a + per, n)), n, spec.sim, spec.terrain) for a in range(0, n, per)]
+    clamp = Actuator(spec.actuator).pybullet_clamp  # the same joint speed clamp as the env
+    worlds = [World(np.arange(a, min(a + per, n)), n, spec.sim, spec.terrain, clamp) for a in range(0, n, per)]
     kp, kd = 55.0, 2.0
     try:
         t0 = time.perf_counter()

@@ -66,8 +66,26 @@ def overrides_from_checkpoint(argv: list[str]) -> list[str]:
             saved = OmegaConf.load(cand)
             extra = [f"+task={saved.task.name}"]
             extra += [f"{g}={saved[g].name}" for g in ("terrain", "controller") if g not in given]
-            return [*argv, *extra]
+            return [*argv, *extra, *_physics_of(saved, given)]
     raise ConfigError(f"checkpoint={ckpt}: no config.yaml beside it to read the task from; add +task=velocity or +task=dash")
+
+
+def _physics_of(saved, given: dict) -> list[str]:
+    """Overrides that evaluate a policy on the physics it was trained on (motors, step,
+    friction model), unless the command line sets them. A config from before these were
+    recorded trained on the old physics (a1_softmix.train.OLD_SETUP)."""
+    from a1_softmix.train import OLD_SETUP
+
+    sim = saved.get("env", {}).get("sim", {})
+    actuator = saved.get("actuator", {}).get("name") if "actuator" in saved else None
+    old = actuator is None
+    values = {
+        "actuator": OLD_SETUP["actuator"] if old else actuator,
+        "env.sim.dt": sim.get("dt", OLD_SETUP["env.sim.dt"]),
+        "env.sim.decimation": sim.get("decimation", OLD_SETUP["env.sim.decimation"]),
+        "env.sim.cone_friction": sim.get("cone_friction", True if old else OLD_SETUP["env.sim.cone_friction"]),
+    }
+    return [f"{k}={str(v).lower() if isinstance(v, bool) else v}" for k, v in values.items() if k not in given]
 
 
 def fingerprint(cfg, ckpt: Path | None) -> str:

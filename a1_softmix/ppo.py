@@ -26,8 +26,9 @@ and ``Loss/entropy``. The price: the symmetry extension cannot be used at the sa
 Value normalisation (rl_games ``normalize_value``, ``RunningMeanStd``): the critic learns
 the return in normalised units. Its output is de-normalised whenever PPO reads a value
 for the rollout (``act``, time-out bootstrap, GAE in ``compute_returns``); in ``update``
-the running mean/std is first updated with the rollout's values and then its returns
-(rl_games' ``prepare_dataset`` order), both are normalised in the storage, and the
+the running mean/std is updated with the rollout's values and then its returns, and both
+are normalised with the statistics after both updates (rl_games normalises the values
+between the two, with an unbiased variance: a negligible difference), and the
 critic's raw output is used, so the value loss and its clipping (clip_param) work in
 normalised units as in rl_games. The statistics live in the critic
 (``critic.value_normalizer``): they are saved and loaded with ``critic_state_dict``.
@@ -123,7 +124,7 @@ class BoundedPPO(PPO):
         if self.value_normalizer is not None:
             st, vn = self.storage, self.value_normalizer
             with torch.no_grad():
-                vn.update(st.values)  # rl_games prepare_dataset: values, then returns, in train mode
+                vn.update(st.values)  # values, then returns, as rl_games' prepare_dataset
                 vn.update(st.returns)
                 st.values.copy_(vn.normalize(st.values))
                 st.returns.copy_(vn.normalize(st.returns))

@@ -64,7 +64,7 @@ class Runner(OnPolicyRunner):
         self.wall_s_before = 0.0  # training wall time of earlier sessions of this run
         self.commits: list[str] = []  # the code commit of every session of this run, oldest first
         self.recipe: str | None = train_cfg.get("recipe")  # conf/train/<recipe>.yaml, kept in infos
-        self.actuator: str | None = train_cfg.get("actuator")  # conf/actuator/<name>.yaml, likewise
+        self.setup: dict | None = train_cfg.get("setup")  # recipe and physics (train.training_setup)
         self._t0 = time.time()
         # Rollouts run a tiny MLP: one thread, so no idle OpenMP thread spins on a core
         # the physics workers need. The PPO update gets them all back.
@@ -124,7 +124,7 @@ class Runner(OnPolicyRunner):
         saved = self.alg.save()
         saved["iter"] = self.current_learning_iteration
         saved["infos"] = {**(infos or {}), "wall_s_total": self.wall_s_total, "commits": self.commits,
-                          "recipe": getattr(self, "recipe", None), "actuator": getattr(self, "actuator", None)}
+                          "recipe": getattr(self, "recipe", None), "setup": getattr(self, "setup", None)}
         tmp = f"{path}.tmp"
         try:
             torch.save(saved, tmp)

@@ -39,29 +39,48 @@ def rsl_rl_config(cfg) -> dict:
         "algorithm": t["algorithm"],
         "actor": t["actor"],
         "critic": t["critic"],
-        "recipe": t["recipe"],  # Runner.save records both in the checkpoint's infos
-        "actuator": cfg.actuator.name,
+        "recipe": t["recipe"],
+        "setup": training_setup(cfg),  # Runner.save records it in the checkpoint's infos
         "logger": "tensorboard",
         "run_name": cfg.run_name,
     }
 
 
-def check_recipe(saved: dict, recipe: str, ckpt, actuator: str | None = None) -> None:
-    """A checkpoint resumes only under the training recipe (conf/train/) and the actuator
-    model (conf/actuator/) it was saved with.
+# What a run was trained under, beyond its name: the recipe and the physics. Recorded in every
+# checkpoint's infos and summary.json; a run continues or counts as done only under the same.
+# Runs from before any was recorded (commit 70948f3 and earlier) trained under OLD_SETUP.
+OLD_SETUP = {"train": "legged_gym", "actuator": "ideal", "env.sim.dt": 0.005, "env.sim.decimation": 4,
+             "env.sim.cone_friction": True}
 
-    Checkpoints from before recipes were recorded count as legged_gym (the only one then);
-    one that records no actuator is not checked for it.
-    """
-    infos = saved.get("infos") or {}
-    was = infos.get("recipe") or "legged_gym"
-    if was != recipe:
-        raise ConfigError(f"train={recipe}: {ckpt} was trained with train={was}; resume it with "
-                          f"train={was}, or start over with resume=false")
-    was = infos.get("actuator")
-    if actuator is not None and was is not None and was != actuator:
-        raise ConfigError(f"actuator={actuator}: {ckpt} was trained with actuator={was}; resume it with "
-                          f"actuator={was}, or start over with resume=false")
+
+def training_setup(cfg) -> dict:
+    sim = cfg.env.sim
+    return {"train": cfg.train.recipe, "actuator": cfg.actuator.name, "env.sim.dt": float(sim.dt),
+            "env.sim.decimation": int(sim.decimation), "env.sim.cone_friction": bool(sim.cone_friction)}
+
+
+def recorded_setup(record: dict | None) -> dict:
+    """The setup a checkpoint's infos or a summary.json records, with OLD_SETUP for what an
+    older one does not (a record that names an actuator but not the step predates only the
+    step's key: it is not checked for the physics it does not name)."""
+    r = dict(record or {})
+    setup = dict(r.get("setup") or {})
+    if "train" not in setup:
+        setup["train"] = r.get("recipe") or OLD_SETUP["train"]
+    if "actuator" not in setup:
+        act = r.get("actuator")
+        setup["actuator"] = act.get("name") if isinstance(act, dict) else act
+    if setup["actuator"] is None:  # nothing recorded: the physics of before the actuator models
+        setup.update({k: v for k, v in OLD_SETUP.items() if k != "train"})
+    return setup
+
+
+def check_setup(record: dict | None, now: dict, what, hint: str) -> None:
+    """Raise a one-line ConfigError at the first key whose recorded value differs from now."""
+    was = recorded_setup(record)
+    for key, value in now.items():
+        if key in was and was[key] != value:
+            raise ConfigError(f"{key}={value}: {what} was trained with {key}={was[key]}; {hint}")
 
 
 def resolve_resume(cfg, run_dir: Path) -> Path | None:
@@ -95,12 +114,7 @@ def main(cfg) -> dict | None:
     final = run_dir / f"model_{cfg.train.max_iterations - 1}.pt"
     if final.exists() and (run_dir / "summary.json").exists():
         done = json.loads((run_dir / "summary.json").read_text())
-        was = {"train": done.get("recipe", "legged_gym"), "actuator": (done.get("actuator") or {}).get("name")}
-        now = {"train": cfg.train.recipe, "actuator": cfg.actuator.name}
-        for key in was:
-            if was[key] is not None and was[key] != now[key]:
-                raise ConfigError(f"{key}={now[key]}: {run_dir} was trained with {key}={was[key]}; "
-                                  f"move it away to train again")
+        check_setup(done, training_setup(cfg), run_dir, "move it away to train again")
         print(f"already trained: {run_dir} (delete it to train again)")
         return done
     ckpt = resolve_resume(cfg, run_dir)
@@ -110,7 +124,8 @@ def main(cfg) -> dict | None:
             saved["iter"]
         except Exception as e:  # noqa: BLE001 - any unreadable file is the same error
             raise ConfigError(f"resume: {ckpt} is not a readable rsl-rl checkpoint ({type(e).__name__})") from None
-        check_recipe(saved, cfg.train.recipe, ckpt, cfg.actuator.name)
+        check_setup(saved.get("infos"), training_setup(cfg), ckpt,
+                    "resume it with that, or start over with resume=false")
 
     torch.set_num_threads(cfg.train.torch_threads)
     torch.manual_seed(cfg.seed)
@@ -184,6 +199,7 @@ def summarize(cfg, run_dir: Path, runner, wall_s: float) -> dict:
         "seed": cfg.seed,
         "recipe": cfg.train.recipe,
         "actuator": OmegaConf.to_container(cfg.actuator, resolve=True),
+        "setup": training_setup(cfg),
         "commit": runner.commits[-1],  # the code of the session that finished the run
         "commits_all_sessions": runner.commits,
         "num_envs": cfg.env.num_envs,

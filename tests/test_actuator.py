@@ -57,7 +57,7 @@ def test_a1_motor_peak_power_is_a_quarter_of_stall_torque_times_no_load_speed():
 
 def _hung_robot(act: Actuator) -> World:
     """One robot whose trunk is held 1 m up by a fixed constraint: legs swing free."""
-    w = World(np.array([0]), 1, SimConfig(), TerrainConfig(), act.velocity_limit)
+    w = World(np.array([0]), 1, SimConfig(), TerrainConfig(), act.pybullet_clamp)
     pb.resetBasePositionAndOrientation(w.bodies[0], [0, 0, 1.0], [0, 0, 0, 1], physicsClientId=w.client)
     pb.createConstraint(w.bodies[0], -1, -1, -1, pb.JOINT_FIXED, [0, 0, 0], [0, 0, 0], [0, 0, 1.0],
                         physicsClientId=w.client)
@@ -103,7 +103,7 @@ def test_pushing_each_joint_the_way_it_turns_cannot_pass_the_joint_speed_limit(n
         return np.where(np.abs(dq) > 1e-3, np.sign(dq), kick) * act.effort_limit
 
     fastest = np.abs(_drive(act, along, steps=int(round(2.0 / DT)))).max(axis=0)
-    within = bool((fastest <= act.velocity_limit * (1 + 1e-6)).all() and (fastest <= 52.4 * 1.000001).all())
+    within = bool((fastest <= act.velocity_limit * (1 + 1e-6)).all())
     real = bool((fastest <= 1.01 * A1_JOINT_SPEED).all())  # what a real A1 could do
     assert (within and (real or name == "urdf")) == passes, fastest
     if not passes:

@@ -117,3 +117,21 @@ def test_eval_directory_names_the_eval_seed_only_when_it_is_not_the_default():
     assert _eval_tag("none", None, 12345) == "none"
     assert _eval_tag("none", None, 7) == "none_seed7"
     assert _eval_tag("no_torque", "[1.6,0,0]", 12346) == "no_torque_cmd1.6_0_0_seed12346"
+
+
+def test_a_checkpoint_is_evaluated_on_the_physics_it_was_trained_on(tmp_path):
+    from a1_softmix.evaluate import overrides_from_checkpoint
+
+    old = tmp_path / "old"
+    old.mkdir()
+    (old / "config.yaml").write_text("task: {name: dash}\nterrain: {name: flat}\ncontroller: {name: proposed}\n"
+                                     "env: {sim: {dt: 0.005, decimation: 4}}\n")
+    got = overrides_from_checkpoint([f"checkpoint={old / 'policy.pt'}"])
+    assert {"+task=dash", "actuator=ideal", "env.sim.dt=0.005", "env.sim.cone_friction=true"} <= set(got)
+    new = tmp_path / "new"
+    new.mkdir()
+    (new / "config.yaml").write_text("task: {name: velocity}\nterrain: {name: uneven}\ncontroller: {name: hybrid}\n"
+                                     "actuator: {name: urdf}\nenv: {sim: {dt: 0.0025, decimation: 8, cone_friction: false}}\n")
+    got = overrides_from_checkpoint([f"checkpoint={new / 'policy.pt'}", "env.sim.dt=0.001"])
+    assert {"actuator=urdf", "env.sim.decimation=8", "env.sim.cone_friction=false"} <= set(got)
+    assert "env.sim.dt=0.0025" not in got  # the command line's own value stands

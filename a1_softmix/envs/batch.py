@@ -89,7 +89,7 @@ class RobotBatch:
         per = max(1, sim.robots_per_world)
         self.actuator = Actuator(spec.actuator)
         self.worlds = [
-            (World(ids[a : a + per], spec.num_total, sim, spec.terrain, self.actuator.velocity_limit),
+            (World(ids[a : a + per], spec.num_total, sim, spec.terrain, self.actuator.pybullet_clamp),
              slice(a, min(a + per, self.n)))
             for a in range(0, self.n, per)
         ]

@@ -10,8 +10,9 @@ command to the effort limit):
 (Isaac Lab's DCMotor form): a motor gives its saturation torque at standstill, nothing
 at its no-load speed ω_max in the direction of motion, and keeps braking torque
 available against the motion. Without a curve (``saturation_effort: null``) the effort
-limit is a hard cap at every speed. Either way PyBullet's own joint speed clamp
-(``maxJointVelocity``, 100 rad/s unless set) is set to ``velocity_limit``.
+limit is a hard cap at every speed. PyBullet's own joint speed clamp (``maxJointVelocity``,
+100 rad/s unless set) is one value per robot, not per joint: it is set to the smallest
+velocity limit, so no joint passes its own (a joint with a higher limit is held lower).
 """
 
 from __future__ import annotations
@@ -68,6 +69,11 @@ class Actuator:
         # meets the curve if the cap is below τ_sat/2.
         sat = self.saturation
         return np.where(lim >= 0.5 * sat, 0.25 * sat * vmax, lim * vmax * (1.0 - lim / sat))
+
+    @property
+    def pybullet_clamp(self) -> float:
+        """[rad/s] the one joint speed clamp PyBullet keeps per robot: the smallest limit."""
+        return float(self.velocity_limit.min())
 
     def apply(self, tau: np.ndarray, dq: np.ndarray) -> np.ndarray:
         """Commanded torque (n, 12) [N·m] at joint speeds dq (n, 12) [rad/s] -> applied torque."""

@@ -58,10 +58,12 @@ class World:
         num_total: int,
         sim: SimConfig,
         terrain: terrain_mod.TerrainConfig,
-        velocity_limit: np.ndarray | None = None,
+        max_joint_speed: float | None = None,
     ):
-        """velocity_limit: (12,) [rad/s] PyBullet's joint speed clamp (maxJointVelocity) per
-        joint in robot order; None keeps PyBullet's default of 100 rad/s."""
+        """max_joint_speed [rad/s]: PyBullet's joint speed clamp (maxJointVelocity); None keeps
+        its default of 100 rad/s. Bullet keeps one such value per multibody: it clamps every
+        joint of the robot, and each component of the trunk's linear [m/s] and angular
+        [rad/s] velocity, at it (an A1's trunk reaches neither 21 m/s nor 21 rad/s)."""
         self.n = len(global_ids)
         self.client = pb.connect(pb.DIRECT)
         c = self.client
@@ -96,9 +98,8 @@ class World:
                 pb.setCollisionFilterGroupMask(
                     b, link, terrain_mod.ROBOT_GROUP, terrain_mod.ROBOT_MASK, physicsClientId=c
                 )
-            if velocity_limit is not None:
-                for j, v in zip(self.joint_ids, velocity_limit):
-                    pb.changeDynamics(b, j, maxJointVelocity=float(v), physicsClientId=c)
+            if max_joint_speed is not None:
+                pb.changeDynamics(b, -1, maxJointVelocity=float(max_joint_speed), physicsClientId=c)
             # Disable the default velocity motors so torque control is pure.
             pb.setJointMotorControlArray(
                 b, self.joint_ids, pb.VELOCITY_CONTROL, forces=[0.0] * 12, physicsClientId=c
@@ -205,7 +206,9 @@ class World:
         for i, b in enumerate(self.bodies):
             pos, quat = pb.getBasePositionAndOrientation(b, physicsClientId=c)
             lin, ang = pb.getBaseVelocity(b, physicsClientId=c)
-            ls = pb.getLinkStates(b, self._links, computeLinkVelocity=1, physicsClientId=c)
+            # computeForwardKinematics: without it the link poses are a substep old
+            ls = pb.getLinkStates(b, self._links, computeLinkVelocity=1, computeForwardKinematics=1,
+                                  physicsClientId=c)
             p = np.array([pos, *[s[0] for s in ls]])
             q = np.array([quat, *[s[1] for s in ls]])
             v = np.array([lin, *[s[6] for s in ls]])

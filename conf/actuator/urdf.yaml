@@ -1,7 +1,9 @@
 # @package actuator
 # pybullet_data's a1/a1.urdf <limit effort velocity>, as hard caps: what Isaac Gym reads from a
 # URDF (effort clips the drive torque, velocity the joint speed). Full torque at every speed up
-# to the cap: 55 N·m x 28.6 rad/s is 1.6 kW a joint, more than an A1's motor has.
+# to the cap: 55 N·m x 28.6 rad/s is 1.6 kW a joint, more than an A1's motor has. PyBullet
+# clamps all joints of a robot at one speed, the smallest limit: the hips are held at 28.6 rad/s
+# too, not their 52.4 (sim/actuator.py).
 name: urdf
 effort_limit: [20.0, 55.0, 55.0]        # hip, thigh, calf [N·m]
 velocity_limit: [52.4, 28.6, 28.6]      # [rad/s]
