@@ -1,0 +1,9 @@
+- +task=dash
+- controller=proposed
+- checkpoint=runs/probe_cone_friction/dash_flat_proposed/seed1/model_650.pt
+- eval.num_envs=4
+- eval.episode_s=8
+- eval.traces=false
+- eval.num_workers=0
+- env.sim.dt=0.005
+- env.sim.decimation=4
