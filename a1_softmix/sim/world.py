@@ -25,11 +25,11 @@ class SimConfig:
     # rendering (experiments/render.py) loads them.
     visual_shapes: bool = False
     # Bullet's implicit friction cone (PyBullet's default, enableConeFriction=1) lets a loaded
-    # toe slide: a dash policy's toes slid forward at 2.5 m/s under > 200 N with a friction
-    # force of 0.8 N per N of load, where Coulomb allows sliding only at μN (μ = 0.5 x 10 = 5
-    # here). Its policy ran 7.1 m/s of real ground; under the pyramid approximation the same
-    # policy runs 2.6 m/s with 0.4 m/s mean slip (results/STATUS.md). False: the pyramid
-    # approximation (two friction directions, each limited by μN).
+    # toe slide: a dash policy's toes slid at 2.9 m/s under > 200 N with 0.93 N of friction
+    # per N of load, where Coulomb allows sliding only at μN (μ = 0.5 x 10 = 5 here), and it
+    # ran 8.3 m/s of real ground; on the pyramid approximation the same policy runs 3.75 m/s
+    # and those toes slip at 0.14 m/s (results/probes, experiments/toe_slip.py). False: the
+    # pyramid (two friction directions, each limited by μN).
     cone_friction: bool = False
 
 

@@ -15,8 +15,8 @@ sim:
   solver_iterations: 20
   visual_shapes: false  # meshes only for rendering: 20 MB and 0.35 s per robot otherwise
   # PyBullet's default implicit friction cone lets loaded toes slide (a dash policy skated at
-  # 7 m/s on it, sim/world.py); false: the pyramid approximation, which holds them. Runs before
-  # commit f5efd0c trained with true (re-evaluate them with env.sim.cone_friction=true actuator=ideal).
+  # 8.3 m/s on it, sim/world.py); false: the pyramid approximation, which holds them. Runs before
+  # commit f5efd0c trained with true, at dt 0.005 (evaluate checkpoint=... replays them so).
   cone_friction: false
 reset_noise:
   joint_pos: 0.05
