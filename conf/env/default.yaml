@@ -4,9 +4,9 @@ num_workers: 2        # one per core; 0 steps the robots in the main process
 worker_timeout_s: 120.0
 sim:
   # Physics step [s]. Not legged_gym's 5 ms: PhysX resolves contacts with offsets, Bullet does
-  # not, and at 5 ms a dash policy's toes sank 3-5 cm and slid under load; it ran 6.9 m/s of
-  # real ground on those artefacts and fell at once at 2.5 ms or 1 ms, where penetration
-  # p99 is 1.0 and 0.2 cm (results/STATUS.md). 2.5 ms halves the physics rate; 1 ms (the
+  # not, and at 5 ms a dash policy ran 6.9 m/s of real ground with contact penetration p99
+  # 4.0 cm; replayed at 2.5 ms it falls (p99 1.0 cm): a gait of the 5 ms artefacts
+  # (results/probes, results/STATUS.md). 2.5 ms halves the physics rate; 1 ms (the
   # motion_imitation A1 setting) would cost 5x.
   dt: 0.0025
   decimation: 8       # policy step 0.02 s; the torque is recomputed every physics step
