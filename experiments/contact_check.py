@@ -11,7 +11,6 @@ can run (about 3.3 m/s) with centimetre penetration is a simulator exploit, not 
 
 from __future__ import annotations
 
-import argparse
 import collections
 import json
 from pathlib import Path
@@ -22,7 +21,7 @@ import torch
 from a1_softmix import cli
 from a1_softmix.sim.bullet import pb
 from experiments.render import make_cfg
-from experiments.rollout import one_robot_rollout, policy_dt
+from experiments.rollout import one_robot_parser, one_robot_rollout, policy_dt
 
 SETTLE_S = 1.0  # distance is measured from here on
 
@@ -57,13 +56,7 @@ def check(cfg, checkpoint: str, seconds: float, seed: int) -> dict:
 
 
 def main(argv: list[str] | None = None) -> dict:
-    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--checkpoint", required=True)
-    ap.add_argument("--task", default="dash", choices=("velocity", "dash"))
-    ap.add_argument("--terrain", default="flat", choices=("flat", "uneven"))
-    ap.add_argument("--controller", default="proposed")
-    ap.add_argument("--seconds", type=float, default=5.0)
-    ap.add_argument("--seed", type=int, default=0)
+    ap = one_robot_parser(__doc__)
     ap.add_argument("--out", type=Path, default=None, help="also write the JSON here, with its setup")
     a = ap.parse_args(argv)
     torch.set_num_threads(1)

@@ -3,6 +3,7 @@ render (GIFs) and contact_check (contacts, penetration, real travel)."""
 
 from __future__ import annotations
 
+import argparse
 from typing import Callable
 
 from omegaconf import OmegaConf
@@ -51,3 +52,16 @@ def one_robot_rollout(cfg, checkpoint: str | None, seconds: float, seed: int,
 def policy_dt(cfg) -> float:
     """Seconds per policy step: physics dt x decimation."""
     return float(cfg.env.sim.dt) * int(cfg.env.sim.decimation)
+
+
+def one_robot_parser(doc: str) -> argparse.ArgumentParser:
+    """The arguments every one-robot script shares: the policy, task, terrain, controller,
+    seconds and seed (the first paragraph of ``doc`` describes the script)."""
+    ap = argparse.ArgumentParser(description=doc.split("\n\n")[0])
+    ap.add_argument("--checkpoint", required=True)
+    ap.add_argument("--task", default="dash", choices=("velocity", "dash"))
+    ap.add_argument("--terrain", default="flat", choices=("flat", "uneven"))
+    ap.add_argument("--controller", default="proposed")
+    ap.add_argument("--seconds", type=float, default=5.0)
+    ap.add_argument("--seed", type=int, default=0)
+    return ap

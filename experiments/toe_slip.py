@@ -12,7 +12,6 @@ Hydra overrides (env.sim.dt=0.005 env.sim.decimation=4, env.sim.cone_friction=tr
 
 from __future__ import annotations
 
-import argparse
 import json
 
 import numpy as np
@@ -20,7 +19,7 @@ import torch
 
 from a1_softmix.sim.bullet import pb
 from experiments.render import make_cfg
-from experiments.rollout import one_robot_rollout, policy_dt
+from experiments.rollout import one_robot_parser, one_robot_rollout, policy_dt
 
 LOAD_BINS = [(1.0, 10.0), (10.0, 50.0), (50.0, 200.0), (200.0, np.inf)]  # normal force [N]
 
@@ -59,13 +58,7 @@ def measure(cfg, checkpoint: str, seconds: float, seed: int) -> dict:
 
 
 def main(argv: list[str] | None = None) -> dict:
-    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--checkpoint", required=True)
-    ap.add_argument("--task", default="dash", choices=("velocity", "dash"))
-    ap.add_argument("--terrain", default="flat", choices=("flat", "uneven"))
-    ap.add_argument("--controller", default="proposed")
-    ap.add_argument("--seconds", type=float, default=5.0)
-    ap.add_argument("--seed", type=int, default=0)
+    ap = one_robot_parser(__doc__)
     a, overrides = ap.parse_known_args(argv)
     torch.set_num_threads(1)
     cfg = make_cfg(a.task, a.terrain, a.controller, ["env.sim.visual_shapes=false", *overrides])
