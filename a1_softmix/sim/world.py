@@ -8,6 +8,8 @@ import numpy as np
 from a1_softmix.sim.bullet import pb, pybullet_data
 
 from a1_softmix import robot
+from a1_softmix.rotations import rotate_inverse
+from a1_softmix.sanity import COL
 from a1_softmix.sim import terrain as terrain_mod
 from a1_softmix.sim.state import FOOT_CONTACT_N, RobotState
 
@@ -192,9 +194,6 @@ class World:
         stance, and the ground contacts that are not on a toe. Evaluation only: it reads
         every link's state, which training does not need.
         """
-        from a1_softmix.rotations import rotate_inverse
-        from a1_softmix.sanity import COL
-
         c = self.client
         if not hasattr(self, "_mass"):
             links = range(-1, pb.getNumJoints(self.bodies[0], physicsClientId=c))
