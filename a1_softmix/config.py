@@ -23,6 +23,10 @@ from a1_softmix.sim.world import SimConfig
 from a1_softmix.tasks.task import Task, TaskConfig
 
 CONF_DIR = Path(__file__).resolve().parent.parent / "conf"
+# The recipe and physics of runs from before either was recorded (commit 70948f3 and earlier):
+# resume checks and checkpoint evaluation fill in what an old record does not name.
+OLD_SETUP = {"train": "legged_gym", "actuator": "ideal", "env.sim.dt": 0.005, "env.sim.decimation": 4,
+             "env.sim.cone_friction": True}
 
 
 @dataclass

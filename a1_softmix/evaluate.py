@@ -24,7 +24,7 @@ from hydra.core.hydra_config import HydraConfig
 from omegaconf import OmegaConf
 
 from a1_softmix import cli, robot, sanity
-from a1_softmix.config import EvalConfig, batch_spec, register_configs, validate
+from a1_softmix.config import OLD_SETUP, EvalConfig, batch_spec, register_configs, validate
 from a1_softmix.control.stack import ConfigError, ControllerStack
 from a1_softmix.envs.pool import RobotPool
 from a1_softmix.metrics import air_times, first_episode_mask, rmse, running_air_time
@@ -73,17 +73,15 @@ def overrides_from_checkpoint(argv: list[str]) -> list[str]:
 def _physics_of(saved, given: dict) -> list[str]:
     """Overrides that evaluate a policy on the physics it was trained on (motors, step,
     friction model), unless the command line sets them. A config from before these were
-    recorded trained on the old physics (a1_softmix.train.OLD_SETUP)."""
-    from a1_softmix.train import OLD_SETUP
-
+    recorded trained on the old physics (config.OLD_SETUP)."""
     sim = saved.get("env", {}).get("sim", {})
     actuator = saved.get("actuator", {}).get("name") if "actuator" in saved else None
-    old = actuator is None
     values = {
-        "actuator": OLD_SETUP["actuator"] if old else actuator,
+        "actuator": actuator or OLD_SETUP["actuator"],
         "env.sim.dt": sim.get("dt", OLD_SETUP["env.sim.dt"]),
         "env.sim.decimation": sim.get("decimation", OLD_SETUP["env.sim.decimation"]),
-        "env.sim.cone_friction": sim.get("cone_friction", True if old else OLD_SETUP["env.sim.cone_friction"]),
+        # every run before the key existed used PyBullet's cone, with or without an actuator
+        "env.sim.cone_friction": sim.get("cone_friction", OLD_SETUP["env.sim.cone_friction"]),
     }
     return [f"{k}={str(v).lower() if isinstance(v, bool) else v}" for k, v in values.items() if k not in given]
 

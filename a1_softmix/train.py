@@ -21,7 +21,7 @@ from hydra.core.hydra_config import HydraConfig
 from omegaconf import OmegaConf
 
 from a1_softmix import cli
-from a1_softmix.config import batch_spec, register_configs, validate
+from a1_softmix.config import OLD_SETUP, batch_spec, register_configs, validate
 from a1_softmix.control.stack import ConfigError, ControllerStack
 from a1_softmix.envs.vecenv import A1VecEnv
 from a1_softmix.runner import Runner, TrainingCSV, WeightsCSV, checkpoints, interrupt_once
@@ -49,8 +49,6 @@ def rsl_rl_config(cfg) -> dict:
 # What a run was trained under, beyond its name: the recipe and the physics. Recorded in every
 # checkpoint's infos and summary.json; a run continues or counts as done only under the same.
 # Runs from before any was recorded (commit 70948f3 and earlier) trained under OLD_SETUP.
-OLD_SETUP = {"train": "legged_gym", "actuator": "ideal", "env.sim.dt": 0.005, "env.sim.decimation": 4,
-             "env.sim.cone_friction": True}
 
 
 def training_setup(cfg) -> dict:

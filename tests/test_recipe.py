@@ -143,7 +143,8 @@ NOW = {"train": "isaacgymenvs", "actuator": "a1_motor", "env.sim.dt": 0.0025, "e
 
 def test_an_old_checkpoint_counts_as_legged_gym_on_the_old_physics():
     from a1_softmix.control.stack import ConfigError
-    from a1_softmix.train import OLD_SETUP, check_setup
+    from a1_softmix.config import OLD_SETUP
+    from a1_softmix.train import check_setup
 
     old = {"wall_s_total": 1.0, "commits": ["abc"]}
     check_setup(old, OLD_SETUP, "model_3.pt", "")
