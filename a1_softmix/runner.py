@@ -227,7 +227,7 @@ class TrainingCSV:
         losses = a.get("loss_dict") or {}
         std = a.get("action_std")
         row = [it, statistics.mean(rewards) if len(rewards) else "", statistics.mean(lengths) if len(lengths) else "",
-               float(std.mean()) if std is not None else "", a.get("learning_rate", ""),
+               float(std.detach().mean()) if std is not None else "", a.get("learning_rate", ""),
                *(losses.get(k, "") for k in self.LOSSES), a["collect_time"], a["learn_time"]]
         with self.path.open("a", newline="") as f:
             csv.writer(f).writerow([f"{v:.6g}" if isinstance(v, float) else v for v in row])

@@ -18,6 +18,10 @@ FIELDS = (
     "joint_speed_ratio",  # the same as a fraction of each joint's velocity limit
     "pos_work",  # motors' positive work this step, Σ_substeps Σ_j max(0, τ_j dq_j) dt [J]
     "peak_power",  # largest positive motor power summed over joints at one substep [W]
+    # positive work beyond the motor curve at the speed the joint really moved, Σ max(0,
+    # τ dq - P_max(dq)) dt [J]: the torque limit is taken at the substep's start speed, so a
+    # joint that speeds up within a substep gets more power than its motor has
+    "off_curve_work",
     "energy",  # mechanical energy after the step: kinetic + potential of every link [J]
     "penetration",  # deepest ground contact this step, depth below the surface >= 0 [m]
     "slip_sum", "stance",  # Σ horizontal contact-point speed of toes pushing > 1 N [m/s], their count
@@ -53,8 +57,10 @@ class Recorder:
     the policy step's last one, reading the worlds once.
     """
 
-    def __init__(self, n: int, velocity_limit: np.ndarray, dt: float):
-        self.vlim = np.asarray(velocity_limit, dtype=float)
+    def __init__(self, n: int, motors, dt: float):
+        """motors: the ``sim.actuator.Actuator`` that applied the torques."""
+        self.motors = motors
+        self.vlim = np.asarray(motors.velocity_limit, dtype=float)
         self.dt = dt
         self.acc = np.zeros((n, len(FIELDS)))
 
@@ -68,8 +74,11 @@ class Recorder:
         np.maximum(a[:, COL["joint_speed"]], speed.max(axis=1), out=a[:, COL["joint_speed"]])
         ratio = (speed / self.vlim).max(axis=1)
         np.maximum(a[:, COL["joint_speed_ratio"]], ratio, out=a[:, COL["joint_speed_ratio"]])
-        power = np.maximum(tau * dq, 0.0).sum(axis=1)
+        joint_power = tau * dq
+        power = np.maximum(joint_power, 0.0).sum(axis=1)
         a[:, COL["pos_work"]] += power * self.dt
+        off = np.maximum(joint_power - self.motors.power_envelope(dq), 0.0).sum(axis=1)
+        a[:, COL["off_curve_work"]] += off * self.dt
         np.maximum(a[:, COL["peak_power"]], power, out=a[:, COL["peak_power"]])
 
     def finish(self, worlds, out: np.ndarray) -> None:
@@ -137,6 +146,9 @@ def summarize(trace: np.ndarray, valid: np.ndarray, dt: float, peak_power_w: flo
         "motor_power_peak_w": float(col("peak_power")[v].max()),
         "motor_power_mean_w": float(pos_power.mean()),
         "motor_power_limit_w": float(peak_power_w),
+        # share of the motors' positive work done beyond their curve (time discretisation)
+        "motor_work_off_curve_share": float(col("off_curve_work")[v].sum() / col("pos_work")[v].sum())
+        if col("pos_work")[v].sum() > 0 else 0.0,
         "penetration_p99_m": float(np.percentile(col("penetration")[v], 99)),
         "penetration_max_m": float(col("penetration")[v].max()),
         "foot_slip_m_s": float(col("slip_sum")[v].sum() / stance) if stance else 0.0,

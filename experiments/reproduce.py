@@ -35,28 +35,45 @@ class Stage:
     cost: float  # relative expected wall time, for the ETA
 
 
+# Training seeds of every Table III/IV cell, and the MPC's evaluation seeds (it has no
+# training seed; eval seed 12345 is the protocol's default). Smoke scale runs two of each,
+# so every stage and the seed statistics run, in minutes.
+SEEDS = {"paper": (1, 2, 3), "smoke": (1, 2)}
+MPC_EVAL_SEEDS = {"paper": (12345, 12346, 12347), "smoke": (12345, 12346)}
+
+
 def stages(scale: str, out: Path) -> list[Stage]:
     s = f"scale={scale}"
+    seeds = "seed=" + ",".join(map(str, SEEDS[scale]))
     train, evaluate = ["-m", "a1_softmix.train", "-m"], ["-m", "a1_softmix.evaluate", "-m"]
+    n = len(SEEDS[scale])
     runs = ROOT / "runs" / scale
     return [
-        Stage("train joint-PD baseline (velocity, flat)",
+        Stage("train joint-PD baseline (velocity, flat, seed 1)",
               ["-m", "a1_softmix.train", "+task=velocity", "controller=joint_pd", s], 1.0),
-        Stage("train Table III policies (velocity x flat,uneven x proposed,hybrid)",
-              [*train, "+experiment=table3", s], 9.0),  # an uneven run is ~3.5x a flat one: 6.4 s/it alone (results/STATUS.md)
-        Stage("train Table IV policies (dash x flat x proposed,hybrid,position_only)",
-              [*train, "+experiment=table4", s], 3.0),
-        Stage("evaluate Table III policies", [*evaluate, "+experiment=table3", s], 0.15),
-        Stage("evaluate Table IV policies", [*evaluate, "+experiment=table4", s], 0.1),
+        Stage(f"train Table III policies (velocity x flat,uneven x proposed,hybrid x {n} seeds)",
+              [*train, "+experiment=table3", seeds, s], 7.0 * n),  # uneven ~2.5x flat per iteration
+        Stage(f"train Table IV policies (dash x flat x proposed,hybrid x {n} seeds)",
+              [*train, "+experiment=table4", seeds, s], 2.0 * n),
+        Stage("train the dash position-only mix (seed 1)",
+              ["-m", "a1_softmix.train", "+task=dash", "controller=position_only", s], 1.0),
+        Stage("evaluate Table III policies", [*evaluate, "+experiment=table3", seeds, s], 0.1 * n),
+        Stage("evaluate Table IV policies", [*evaluate, "+experiment=table4", seeds, s], 0.05 * n),
+        Stage("evaluate the dash position-only mix",
+              ["-m", "a1_softmix.evaluate", "+task=dash", "controller=position_only", s], 0.03),
         Stage("evaluate joint-PD baseline",
-              ["-m", "a1_softmix.evaluate", "+task=velocity", "controller=joint_pd", s], 0.04),
-        Stage("evaluate the MPC (velocity x flat,uneven)", [*evaluate, "+experiment=mpc", s], 0.3),
-        Stage("evaluate the no-torque ablation", [*evaluate, "+experiment=ablation", s], 0.08),
+              ["-m", "a1_softmix.evaluate", "+task=velocity", "controller=joint_pd", s], 0.03),
+        Stage(f"evaluate the MPC (velocity x flat,uneven x {len(MPC_EVAL_SEEDS[scale])} eval seeds)",
+              [*evaluate, "+experiment=mpc", "eval.seed=" + ",".join(map(str, MPC_EVAL_SEEDS[scale])), s], 0.9),
+        Stage("evaluate the no-torque ablation (velocity x flat,uneven)",
+              [*evaluate, "+experiment=ablation", seeds, s], 0.1 * n),
+        Stage("evaluate the no-torque ablation (dash)",
+              [*evaluate, "+task=dash", "controller=proposed", "ablation=no_torque", seeds, s], 0.05 * n),
         Stage("figures, tables, report",
               ["-m", "experiments.report", "--runs", str(runs), "--out", str(out),
                *(["--legacy", str(LEGACY)] if scale == "paper" and LEGACY.is_dir() else [])], 0.01),
         Stage("collect policies and summaries", ["collect", str(runs), str(out)], 0.01),
-        Stage("GIFs of every policy", ["gifs", str(runs), str(out / "gifs"), "4.0" if scale == "paper" else "0.4"],
+        Stage("GIFs of every seed-1 policy", ["gifs", str(runs), str(out / "gifs"), "4.0" if scale == "paper" else "0.4"],
               0.02),
     ]
 

@@ -51,6 +51,14 @@ def test_hard_cap_models_pass_the_stack_torque_through():
         assert _actuator(name).apply(tau, np.full((2, 12), 1e3)) is tau
 
 
+def test_power_envelope_is_the_curve_torque_times_speed_on_the_motoring_side():
+    act = _actuator("a1_motor")
+    dq = np.tile([[0.0, 10.5, -10.5, 21.0, 30.0, -30.0]], (1, 2))
+    np.testing.assert_allclose(act.power_envelope(dq)[0, :6], [0.0, 175.875, 175.875, 0.0, 0.0, 0.0])
+    # hard caps (urdf: hip 20, thigh and calf 55 N·m) allow their cap at every speed
+    np.testing.assert_allclose(_actuator("urdf").power_envelope(dq)[0, :3], [0.0, 55.0 * 10.5, 55.0 * 10.5])
+
+
 def test_a1_motor_peak_power_is_a_quarter_of_stall_torque_times_no_load_speed():
     np.testing.assert_allclose(_actuator("a1_motor").peak_power, 33.5 * 21.0 / 4)
 

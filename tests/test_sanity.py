@@ -7,6 +7,7 @@ import pybullet as pb
 
 from a1_softmix import robot
 from a1_softmix.sanity import COL, ENERGY_TOL_J, FIELDS, Recorder, energy_excess, real_speed, violations
+from a1_softmix.sim.actuator import Actuator, ActuatorConfig
 from a1_softmix.sim.terrain import TerrainConfig
 from a1_softmix.sim.world import SimConfig, World
 
@@ -46,11 +47,26 @@ def test_violations_name_each_broken_bound_and_ignore_missing_figures():
     assert violations({"real_speed_m_s": float("nan")}) == []
 
 
+def test_off_curve_work_is_the_power_beyond_the_motor_curve_at_the_speed_reached():
+    """Stall torque (allowed at the substep's start, at rest) while the joint ends the substep
+    at half its no-load speed: 33.5 x 10.5 = 351.75 W given, the curve allows 16.75 x 10.5 =
+    175.875 W there; a joint inside its curve adds nothing."""
+    rec = Recorder(1, Actuator(ActuatorConfig()), DT)
+    rec.start()
+    tau, dq = np.zeros((1, 12)), np.zeros((1, 12))
+    tau[0, :2], dq[0, :2] = 33.5, 10.5  # joint 0 and 1 off the curve
+    tau[0, 2], dq[0, 2] = 10.0, 10.5  # joint 2 inside it (10 < 16.75 N·m)
+    tau[0, 3], dq[0, 3] = -33.5, -21.0  # backwards at no-load speed: no torque left
+    rec.substep(tau, dq)
+    np.testing.assert_allclose(rec.acc[0, COL["off_curve_work"]], (2 * 175.875 + 33.5 * 21.0) * DT)
+    np.testing.assert_allclose(rec.acc[0, COL["pos_work"]], (2 * 351.75 + 105.0 + 33.5 * 21.0) * DT)
+
+
 def _motors_off_trace(z0: float, seconds: float):
     """Sanity rows (steps, F) of one robot released at trunk height z0 with zero torque."""
     w = World(np.array([0]), 1, SimConfig(), TerrainConfig(), 21.0)
     w.reset_robots([0], [[0, 0, z0]], [[0, 0, 0, 1]], robot.DEFAULT_JOINT_POS[None])
-    rec = Recorder(1, np.full(12, 21.0), DT)
+    rec = Recorder(1, Actuator(ActuatorConfig()), DT)
     q, dq, rows = np.zeros((1, 12)), np.zeros((1, 12)), []
     out = np.zeros((1, len(FIELDS)))
     try:

@@ -102,7 +102,7 @@ class RobotBatch:
         self.q_hist = np.zeros((self.n, observations.HISTORY, robot.NUM_JOINTS))
         self.ep_sums = np.zeros((self.n, len(self.task.terms)))
         self.tau_sq = np.zeros(self.n)
-        self.sanity = sanity.Recorder(self.n, self.actuator.velocity_limit, sim.dt) if spec.sanity else None
+        self.sanity = sanity.Recorder(self.n, self.actuator, sim.dt) if spec.sanity else None
         # On uneven ground start above the highest bump (+2 cm for the joint noise).
         self.spawn_z = robot.STANDING_HEIGHT + (spec.terrain.height_range + 0.02 if spec.terrain.uneven else 0.0)
 

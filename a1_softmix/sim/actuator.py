@@ -82,6 +82,14 @@ class Actuator:
         lo, hi = torque_speed_bounds(dq, self.saturation, self.velocity_limit, self.effort_limit)
         return np.clip(tau, lo, hi)
 
+    def power_envelope(self, dq: np.ndarray) -> np.ndarray:
+        """(n, 12) [W] the most positive mechanical power each motor can give at speed dq:
+        τ_max(ω) ω turning forward, τ_min(ω) ω backward (never below 0)."""
+        if self.saturation is None:
+            return self.effort_limit * np.abs(dq)
+        lo, hi = torque_speed_bounds(dq, self.saturation, self.velocity_limit, self.effort_limit)
+        return np.maximum(np.where(dq >= 0.0, hi, lo) * dq, 0.0)
+
     def summary(self) -> dict:
         """What runs and evaluations record of the motor model."""
         per_leg = slice(0, robot.JOINTS_PER_LEG)
