@@ -1,0 +1,9 @@
+- +task=dash
+- controller=proposed
+- checkpoint=runs/paper/dash_flat_proposed/seed1/model_1318.pt
+- eval.num_envs=4
+- eval.episode_s=8
+- eval.traces=false
+- eval.num_workers=0
+- env.sim.dt=0.001
+- env.sim.decimation=20
