@@ -163,3 +163,19 @@ def test_unknown_actuator_fails_in_one_line_naming_the_choices(tmp_path):
     assert r.returncode == 2
     lines = r.stderr.strip().splitlines()
     assert lines == ["error: actuator=stepper: unknown actuator; allowed: a1_motor, ideal, urdf"]
+
+
+def test_geared_rotor_links_add_the_armature_to_a_joints_effective_inertia():
+    """Oracle: PyBullet's own mass matrix, 1/((M + armature I)⁻¹)_jj (experiments.rotor_inertia)."""
+    import tempfile
+
+    from a1_softmix.sim.bullet import pybullet_data
+    from experiments import rotor_inertia as R
+
+    plain = f"{pybullet_data.getDataPath()}/{robot.URDF}"
+    with tempfile.TemporaryDirectory() as tmp:
+        rotors = R.rotor_urdf(0.01, 9.0, tmp)
+        for joint in ("FR_upper_joint", "FR_lower_joint"):
+            without, with_armature = R.oracle_inertia(joint, 0.01)
+            assert R.effective_inertia(plain, None, joint) == pytest.approx(without, rel=0.03)
+            assert R.effective_inertia(rotors, 9.0, joint) == pytest.approx(with_armature, rel=0.05)
