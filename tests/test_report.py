@@ -175,6 +175,17 @@ def test_missing_runs_do_not_crash(tmp_path):
     assert "not run" in (out / "README.md").read_text()
 
 
+def test_readme_carries_the_current_status_section_and_links_the_history(tmp_path):
+    out = tmp_path / "results"
+    out.mkdir()
+    (out / "STATUS.md").write_text("## Status (today)\n\nretraining.\n\n## History\n\nold runs.\n")
+    R.build(tmp_path / "nothing_here", out)
+    readme = (out / "README.md").read_text()
+    assert "## Status (today)" in readme and "retraining." in readme
+    assert "old runs." not in readme and "## History" not in readme
+    assert "[STATUS.md](STATUS.md)" in readme
+
+
 def test_render_writes_gif(tmp_path):
     torch = pytest.importorskip("torch")
     import imageio.v3 as iio

@@ -116,9 +116,20 @@ def sanity_markdown(metrics: pd.DataFrame) -> str:
 
 
 def _status_notes(out: Path) -> list[str]:
-    """The hand-written STATUS.md beside the results (what is missing and why), if any."""
+    """The current section of the hand-written STATUS.md beside the results (its first ``##``
+    section: what is missing and why), and a link to the rest (history, provenance)."""
     p = out / "STATUS.md"
-    return [p.read_text().rstrip(), ""] if p.exists() else []
+    if not p.exists():
+        return []
+    current, seen = [], False
+    for line in p.read_text().rstrip().splitlines():
+        if line.startswith("## "):
+            if seen:
+                break
+            seen = True
+        current.append(line)
+    return ["\n".join(current).rstrip(), "",
+            "History of earlier runs and the provenance of every file: [STATUS.md](STATUS.md).", ""]
 
 
 def write_readme(out: Path, runs_root: Path, summaries, metrics, t3, t4, fw, figures: dict, claims) -> str:
