@@ -21,6 +21,7 @@ from pathlib import Path
 
 import numpy as np
 import pandas as pd
+import yaml
 
 from a1_softmix.sanity import BOUNDS, violations
 
@@ -107,12 +108,23 @@ def load_summaries(root: Path) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
-def setup_label(summary: dict | None) -> str:
-    """'isaacgymenvs, a1_motor' from a summary.json; runs from before recipes and actuator
-    models were recorded trained with legged_gym's PPO settings on the ideal physics."""
+def setup_label(summary: dict | None, config: dict | None = None) -> str:
+    """'isaacgymenvs, a1_motor' from a summary.json, or for a run still training (no summary)
+    from its Hydra config; runs from before recipes and actuator models were recorded trained
+    with legged_gym's PPO settings on the ideal physics."""
     s = summary or {}
-    actuator = (s.get("actuator") or {}).get("name", "ideal") if isinstance(s.get("actuator"), dict) else "ideal"
-    return f"{s.get('recipe', 'legged_gym')}, {actuator}"
+    if not s and config:
+        s = {"recipe": (config.get("train") or {}).get("recipe"), "actuator": config.get("actuator")}
+    actuator = (s.get("actuator") or {}).get("name") if isinstance(s.get("actuator"), dict) else None
+    return f"{s.get('recipe') or 'legged_gym'}, {actuator or 'ideal'}"
+
+
+def run_config(run: Path) -> dict | None:
+    """A run's Hydra config (.hydra/config.yaml while in runs/, config.yaml once collected)."""
+    for p in (run / ".hydra" / "config.yaml", run / "config.yaml"):
+        if p.exists():
+            return yaml.safe_load(p.read_text())
+    return None
 
 
 def load_training(root: Path) -> pd.DataFrame:
@@ -123,7 +135,7 @@ def load_training(root: Path) -> pd.DataFrame:
         df = _read_csv(r.path / "training.csv")
         if df is not None and len(df):
             frames.append(df.assign(task=r.task, terrain=r.terrain, controller=r.controller, seed=r.seed,
-                                    setup=setup_label(read_json(r.path / "summary.json"))))
+                                    setup=setup_label(read_json(r.path / "summary.json"), run_config(r.path))))
     return pd.concat(frames, ignore_index=True) if frames else pd.DataFrame()
 
 
