@@ -42,10 +42,17 @@ SEEDS = {"paper": (1, 2, 3), "smoke": (1, 2)}
 MPC_EVAL_SEEDS = {"paper": (12345, 12346, 12347), "smoke": (12345, 12346)}
 
 
+# Trainings of a sweep run two at a time, one core each (Hydra's joblib launcher): on this
+# 2-core machine two side by side made 0.40 iterations/s together against 0.29-0.31 for one
+# alone on both cores (the dash and uneven runs' training.csv, 2026-12-16: 4.96 and 5.06 s/it
+# side by side, 3.2-3.5 s/it alone).
+SIDE_BY_SIDE = ["hydra/launcher=joblib", "hydra.launcher.n_jobs=2", "env.num_workers=1", "train.torch_threads=1"]
+
+
 def stages(scale: str, out: Path) -> list[Stage]:
     s = f"scale={scale}"
     seeds = "seed=" + ",".join(map(str, SEEDS[scale]))
-    train, evaluate = ["-m", "a1_softmix.train", "-m"], ["-m", "a1_softmix.evaluate", "-m"]
+    train, evaluate = ["-m", "a1_softmix.train", "-m", *SIDE_BY_SIDE], ["-m", "a1_softmix.evaluate", "-m"]
     n = len(SEEDS[scale])
     runs = ROOT / "runs" / scale
     return [
