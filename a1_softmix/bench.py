@@ -53,8 +53,9 @@ def bare_loop(cfg, n: int, steps: int) -> float:
     """Robot substeps/s of read joints -> PD to the standing pose -> torque -> step."""
     spec = batch_spec(cfg, n, 0)
     per = spec.sim.robots_per_world
-    clamp = Actuator(spec.actuator).pybullet_clamp  # the same joint speed clamp as the env
-    worlds = [World(np.arange(a, min(a + per, n)), n, spec.sim, spec.terrain, clamp) for a in range(0, n, per)]
+    motors = Actuator(spec.actuator)  # the same joint speed clamp and rotors as the env
+    worlds = [World(np.arange(a, min(a + per, n)), n, spec.sim, spec.terrain, motors.pybullet_clamp, motors.armature)
+              for a in range(0, n, per)]
     kp, kd = 55.0, 2.0
     try:
         t0 = time.perf_counter()

@@ -78,11 +78,14 @@ def _physics_of(saved, given: dict) -> list[str]:
     actuator = saved.get("actuator", {}).get("name") if "actuator" in saved else None
     values = {
         "actuator": actuator or OLD_SETUP["actuator"],
+        "actuator.armature": saved.get("actuator", {}).get("armature", 0.0) if actuator else 0.0,
         "env.sim.dt": sim.get("dt", OLD_SETUP["env.sim.dt"]),
         "env.sim.decimation": sim.get("decimation", OLD_SETUP["env.sim.decimation"]),
         # every run before the key existed used PyBullet's cone, with or without an actuator
         "env.sim.cone_friction": sim.get("cone_friction", OLD_SETUP["env.sim.cone_friction"]),
     }
+    if "actuator" in given:  # another motor model named on the command line: its own rotors
+        values.pop("actuator.armature")
     return [f"{k}={str(v).lower() if isinstance(v, bool) else v}" for k, v in values.items() if k not in given]
 
 

@@ -1,71 +1,39 @@
-"""Motor rotor inertia (armature) in PyBullet: does a geared rotor link model it, and at what cost?
+"""Motor rotor inertia (armature) in PyBullet: do geared rotor links model it, and at what cost?
 
-    python -m experiments.rotor_inertia [--armature 0.01] [--gear 9]
-    python -m experiments.rotor_inertia replay [--armature 0.01] [--gear 9] -- <evaluate overrides>
+    python -m experiments.rotor_inertia [--armature 0.01]
 
 The A1's URDF has no rotor inertia; Unitree's own MuJoCo model of the A1
 (unitreerobotics/unitree_mujoco, data/a1/xml/a1.xml) gives every joint armature 0.01 kg·m²
-(and frictionloss 0.2 N·m), as does MuJoCo Menagerie's. PyBullet has no armature
-parameter. This models one per joint: a rotor link on the joint's parent, spinning about
-the joint's axis, tied to the joint by a gear constraint (ratio ``--gear``), with inertia
-armature / gear² so that its reflected inertia is the armature.
+(and frictionloss 0.2 N·m), as does MuJoCo Menagerie's. ``a1_softmix/sim/rotors.py`` models it
+(``actuator.armature``); to evaluate a policy on rotors, add ``actuator.armature=0.01`` to
+``a1_softmix.evaluate``.
 
 Prints, for one leg of a fixed-base robot without gravity:
 - the effective inertia each joint shows when driven alone (torque / acceleration over
   the first 4 steps), with and without rotors, against the oracle from PyBullet's own
   mass matrix: 1 / (M⁻¹)_jj, and 1 / ((M + armature·I)⁻¹)_jj;
 - the physics rate of 16 robots standing under random PD targets, both models side by side.
-
-``replay`` runs an evaluation (``a1_softmix.evaluate``, its overrides after ``--``) on robots
-with rotors: a policy trained without them, replayed with them.
 """
 
 from __future__ import annotations
 
 import argparse
 import os
-import tempfile
 import time
-import xml.etree.ElementTree as ET
 
 import numpy as np
 
 from a1_softmix import robot
+from a1_softmix.sim import rotors
 from a1_softmix.sim.bullet import pb, pybullet_data
 
 DT = 0.0025
 LEG = ("FR_hip_joint", "FR_upper_joint", "FR_lower_joint")
 
 
-def rotor_urdf(armature: float, gear: float, out_dir: str) -> str:
-    """Write a1.urdf plus one rotor link per revolute joint into out_dir; return its path."""
-    src = os.path.join(pybullet_data.getDataPath(), robot.URDF)
-    tree = ET.parse(src)
-    root = tree.getroot()
-    for mesh in root.iter("mesh"):  # keep the meshes where they are
-        mesh.set("filename", os.path.join(os.path.dirname(src), mesh.get("filename")))
-    inertia = str(armature / gear**2)
-    for j in list(root.findall("joint")):
-        if j.get("type") != "revolute":
-            continue
-        name, origin = j.get("name"), j.find("origin")
-        link = ET.SubElement(root, "link", name=f"{name}_rotor")
-        inertial = ET.SubElement(link, "inertial")
-        ET.SubElement(inertial, "origin", rpy="0 0 0", xyz="0 0 0")
-        ET.SubElement(inertial, "mass", value="0.001")
-        ET.SubElement(inertial, "inertia", ixx=inertia, iyy=inertia, izz=inertia, ixy="0", ixz="0", iyz="0")
-        rj = ET.SubElement(root, "joint", name=f"{name}_rotor_joint", type="continuous")
-        ET.SubElement(rj, "origin", rpy=origin.get("rpy"), xyz=origin.get("xyz"))
-        ET.SubElement(rj, "parent", link=j.find("parent").get("link"))
-        ET.SubElement(rj, "child", link=f"{name}_rotor")
-        ET.SubElement(rj, "axis", xyz=j.find("axis").get("xyz"))
-    path = os.path.join(out_dir, "a1_rotors.urdf")
-    tree.write(path)
-    return path
-
-
 def load(client: int, urdf: str, pos, fixed: bool, gear: float | None) -> tuple[int, dict]:
-    """One robot at its standing pose, motors off; rotors geared to their joints if gear."""
+    """One robot at its standing pose, motors off; rotors geared to their joints if gear
+    (``urdf`` then from ``rotors.rotor_urdf``)."""
     b = pb.loadURDF(urdf, pos, useFixedBase=fixed, flags=pb.URDF_USE_INERTIA_FROM_FILE, physicsClientId=client)
     names = {pb.getJointInfo(b, j, physicsClientId=client)[1].decode(): j
              for j in range(pb.getNumJoints(b, physicsClientId=client))}
@@ -74,11 +42,7 @@ def load(client: int, urdf: str, pos, fixed: bool, gear: float | None) -> tuple[
     for name, q in zip(robot.JOINT_NAMES, robot.DEFAULT_JOINT_POS):
         pb.resetJointState(b, names[name], float(q), physicsClientId=client)
     if gear:
-        for name in robot.JOINT_NAMES:
-            c = pb.createConstraint(b, names[name], b, names[f"{name}_rotor_joint"], pb.JOINT_GEAR, [0, 1, 0],
-                                    [0, 0, 0], [0, 0, 0], physicsClientId=client)
-            # the rotor turns gear times as fast; erp 0: a pure velocity constraint
-            pb.changeConstraint(c, gearRatio=-1.0 / gear, maxForce=1e4, erp=0.0, physicsClientId=client)
+        rotors.gear_rotors(client, b, gear)
     return b, names
 
 
@@ -139,75 +103,23 @@ def substeps_per_s(urdf: str, gear: float | None, n: int = 16, steps: int = 800)
         pb.disconnect(c)
 
 
-def replay(armature: float, gear: float, overrides: list[str]) -> None:
-    """Evaluate with every World's robots built from the rotor URDF (this process only)."""
-    import sys
-    from pathlib import Path
-
-    from a1_softmix import evaluate
-    from a1_softmix.sim import world
-
-    tmp = tempfile.mkdtemp()
-    urdf = rotor_urdf(armature, gear, tmp)
-    real_load, real_init = pb.loadURDF, world.World.__init__
-
-    def load_with_rotors(path, *args, **kwargs):
-        return real_load(urdf if path == robot.URDF else path, *args, **kwargs)
-
-    def init(self, *args, **kwargs):
-        pb.loadURDF = load_with_rotors
-        try:
-            real_init(self, *args, **kwargs)
-        finally:
-            pb.loadURDF = real_load
-        for b in self.bodies:
-            names = {pb.getJointInfo(b, j, physicsClientId=self.client)[1].decode(): j
-                     for j in range(pb.getNumJoints(b, physicsClientId=self.client))}
-            for name in robot.JOINT_NAMES:
-                c = pb.createConstraint(b, names[name], b, names[f"{name}_rotor_joint"], pb.JOINT_GEAR, [0, 1, 0],
-                                        [0, 0, 0], [0, 0, 0], physicsClientId=self.client)
-                pb.changeConstraint(c, gearRatio=-1.0 / gear, maxForce=1e4, erp=0.0, physicsClientId=self.client)
-                pb.setJointMotorControl2(b, names[f"{name}_rotor_joint"], pb.VELOCITY_CONTROL, force=0,
-                                         physicsClientId=self.client)
-
-    world.World.__init__ = init
-    # PyBullet's one joint speed clamp per robot would hold the rotors (gear x faster than
-    # their joints) at the legs' limit: lift it; the motor curve limits the joints.
-    from a1_softmix.sim.actuator import Actuator
-
-    Actuator.pybullet_clamp = property(lambda self: 1e4)
-    conf = Path(__file__).resolve().parent.parent / "conf"
-    sys.argv = ["evaluate", f"--config-path={conf}", *overrides]
-    evaluate.main()
-
-
 def main() -> None:
-    import sys
-
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("cmd", nargs="?", choices=["measure", "replay"], default="measure")
     ap.add_argument("--armature", type=float, default=0.01, help="reflected rotor inertia [kg·m²]")
-    ap.add_argument("--gear", type=float, default=9.0, help="rotor turns per joint turn")
-    argv = sys.argv[1:]
-    rest = argv[argv.index("--") + 1:] if "--" in argv else []
-    a = ap.parse_args(argv[: argv.index("--")] if "--" in argv else argv)
-    if a.cmd == "replay":
-        replay(a.armature, a.gear, rest)
-        return
-    plain = os.path.join(pybullet_data.getDataPath(), robot.URDF)
-    with tempfile.TemporaryDirectory() as tmp:
-        rotors = rotor_urdf(a.armature, a.gear, tmp)
-        for joint in LEG:
-            o_plain, o_arm = oracle_inertia(joint, a.armature)
-            print(f"{joint}: effective inertia [kg·m²] plain {effective_inertia(plain, None, joint):.4f} "
-                  f"(oracle {o_plain:.4f}), with rotors {effective_inertia(rotors, a.gear, joint):.4f} "
-                  f"(oracle {o_arm:.4f})")
-        rates = {k: [] for k in ("plain", "rotors")}
-        for _ in range(2):  # interleaved, so a busy machine slows both alike
-            rates["plain"].append(substeps_per_s(plain, None))
-            rates["rotors"].append(substeps_per_s(rotors, a.gear))
-        p, r = np.mean(rates["plain"]), np.mean(rates["rotors"])
-        print(f"physics: plain {p:.0f}, with rotors {r:.0f} robot-substeps/s: rotors cost {p / r:.2f}x")
+    a = ap.parse_args()
+    plain, gear = os.path.join(pybullet_data.getDataPath(), robot.URDF), rotors.GEAR
+    geared = rotors.rotor_urdf(a.armature)
+    for joint in LEG:
+        o_plain, o_arm = oracle_inertia(joint, a.armature)
+        print(f"{joint}: effective inertia [kg·m²] plain {effective_inertia(plain, None, joint):.4f} "
+              f"(oracle {o_plain:.4f}), with rotors {effective_inertia(geared, gear, joint):.4f} "
+              f"(oracle {o_arm:.4f})")
+    rates = {k: [] for k in ("plain", "rotors")}
+    for _ in range(2):  # interleaved, so a busy machine slows both alike
+        rates["plain"].append(substeps_per_s(plain, None))
+        rates["rotors"].append(substeps_per_s(geared, gear))
+    p, r = np.mean(rates["plain"]), np.mean(rates["rotors"])
+    print(f"physics: plain {p:.0f}, with rotors {r:.0f} robot-substeps/s: rotors cost {p / r:.2f}x")
 
 
 if __name__ == "__main__":

@@ -167,15 +167,52 @@ def test_unknown_actuator_fails_in_one_line_naming_the_choices(tmp_path):
 
 def test_geared_rotor_links_add_the_armature_to_a_joints_effective_inertia():
     """Oracle: PyBullet's own mass matrix, 1/((M + armature I)⁻¹)_jj (experiments.rotor_inertia)."""
-    import tempfile
-
+    from a1_softmix.sim import rotors
     from a1_softmix.sim.bullet import pybullet_data
     from experiments import rotor_inertia as R
 
     plain = f"{pybullet_data.getDataPath()}/{robot.URDF}"
-    with tempfile.TemporaryDirectory() as tmp:
-        rotors = R.rotor_urdf(0.01, 9.0, tmp)
-        for joint in ("FR_upper_joint", "FR_lower_joint"):
-            without, with_armature = R.oracle_inertia(joint, 0.01)
-            assert R.effective_inertia(plain, None, joint) == pytest.approx(without, rel=0.03)
-            assert R.effective_inertia(rotors, 9.0, joint) == pytest.approx(with_armature, rel=0.05)
+    for joint in ("FR_upper_joint", "FR_lower_joint"):
+        without, with_armature = R.oracle_inertia(joint, 0.01)
+        assert R.effective_inertia(plain, None, joint) == pytest.approx(without, rel=0.03)
+        assert R.effective_inertia(rotors.rotor_urdf(0.01), rotors.GEAR, joint) == pytest.approx(with_armature, rel=0.05)
+
+
+def test_armature_slows_a_free_calf_in_the_env_world_and_lifts_the_clamp_for_the_rotors():
+    """Through World (as the env builds it): the same stall torque spins a hung calf up
+    about three times slower with 0.01 kg·m² of armature (link 0.005, oracle 0.016), and
+    the calf's rotor turns GEAR times as fast as the calf, unclamped."""
+    from a1_softmix.sim import rotors
+
+    calf, tau = 2, np.zeros((1, 12))
+    tau[0, calf] = -5.0  # N·m, bending the knee; the plain calf stays under the 21 rad/s clamp
+    speeds = {}
+    for armature in (0.0, 0.01):
+        act = Actuator(ActuatorConfig(armature=armature))
+        w = World(np.array([0]), 1, SimConfig(), TerrainConfig(), act.pybullet_clamp, act.armature)
+        try:
+            pb.setGravity(0, 0, 0, physicsClientId=w.client)
+            pb.createConstraint(w.bodies[0], -1, -1, -1, pb.JOINT_FIXED, [0, 0, 0], [0, 0, 0], [0, 0, 1.0],
+                                physicsClientId=w.client)
+            w.reset_robots([0], [[0, 0, 1.0]], [[0, 0, 0, 1]], robot.DEFAULT_JOINT_POS[None])
+            q, dq = np.zeros((1, 12)), np.zeros((1, 12))
+            for _ in range(4):  # 10 ms: far from the joint limit
+                w.apply_torques(tau)
+                w.step()
+            w.read_joints(q, dq)
+            speeds[armature] = dq[0, calf]
+            if armature:
+                names = {pb.getJointInfo(w.bodies[0], j, physicsClientId=w.client)[1].decode(): j
+                         for j in range(pb.getNumJoints(w.bodies[0], physicsClientId=w.client))}
+                rotor = pb.getJointState(w.bodies[0], names[f"{rotors.rotor_name(robot.JOINT_NAMES[calf])}_joint"],
+                                         physicsClientId=w.client)[1]
+                assert rotor == pytest.approx(rotors.GEAR * dq[0, calf], rel=0.01)
+        finally:
+            w.close()
+    assert 2.5 < speeds[0.0] / speeds[0.01] < 3.5
+
+
+def test_negative_or_non_finite_armature_fails_naming_the_key():
+    for bad in (-0.01, float("nan")):
+        with pytest.raises(ConfigError, match=r"actuator\.armature"):
+            Actuator(ActuatorConfig(armature=bad))

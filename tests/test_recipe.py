@@ -167,3 +167,13 @@ def test_a_checkpoint_refuses_to_resume_under_another_actuator_or_physics_step()
         check_setup(saved, {**NOW, "env.sim.cone_friction": True}, "model_3.pt", "")
     # recorded between the actuator models and the setup record: only what it names is checked
     check_setup({"recipe": "isaacgymenvs", "actuator": "a1_motor"}, NOW, "model_3.pt", "")
+
+
+def test_a_checkpoint_without_rotors_refuses_to_resume_with_them():
+    """Records from before actuator.armature existed had no rotors: 0.0."""
+    from a1_softmix.control.stack import ConfigError
+    from a1_softmix.train import check_setup
+
+    check_setup({"recipe": "isaacgymenvs", "setup": NOW}, {**NOW, "actuator.armature": 0.0}, "model_3.pt", "")
+    with pytest.raises(ConfigError, match="actuator.armature=0.01: model_3.pt was trained with actuator.armature=0.0"):
+        check_setup({"recipe": "isaacgymenvs", "setup": NOW}, {**NOW, "actuator.armature": 0.01}, "model_3.pt", "")

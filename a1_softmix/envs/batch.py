@@ -89,7 +89,8 @@ class RobotBatch:
         per = max(1, sim.robots_per_world)
         self.actuator = Actuator(spec.actuator)
         self.worlds = [
-            (World(ids[a : a + per], spec.num_total, sim, spec.terrain, self.actuator.pybullet_clamp),
+            (World(ids[a : a + per], spec.num_total, sim, spec.terrain, self.actuator.pybullet_clamp,
+                   self.actuator.armature),
              slice(a, min(a + per, self.n)))
             for a in range(0, self.n, per)
         ]

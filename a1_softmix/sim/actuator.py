@@ -24,6 +24,7 @@ import numpy as np
 
 from a1_softmix import robot
 from a1_softmix.control.stack import ConfigError
+from a1_softmix.sim.rotors import ROTOR_CLAMP
 
 
 @dataclass
@@ -35,6 +36,9 @@ class ActuatorConfig:
     velocity_limit: list = field(default_factory=lambda: [21.0, 21.0, 21.0])  # ω_max [rad/s]
     # τ_sat [N·m]: the DC-motor curve's stall torque; null: no curve, a hard cap
     saturation_effort: Optional[list] = field(default_factory=lambda: [33.5, 33.5, 33.5])
+    # [kg·m²] reflected rotor inertia of every joint, as geared rotor links (sim/rotors.py);
+    # 0: none, as in the URDF
+    armature: float = 0.0
 
 
 def _per_joint(key: str, values) -> np.ndarray:
@@ -57,6 +61,9 @@ class Actuator:
         self.velocity_limit = _per_joint("velocity_limit", cfg.velocity_limit)  # (12,) [rad/s]
         sat = cfg.saturation_effort
         self.saturation = None if sat is None else _per_joint("saturation_effort", sat)
+        self.armature = float(cfg.armature)
+        if not (np.isfinite(self.armature) and self.armature >= 0):
+            raise ConfigError(f"actuator.armature={cfg.armature}: must be finite and >= 0 [kg·m²]; 0 is none")
 
     @property
     def peak_power(self) -> np.ndarray:
@@ -72,7 +79,11 @@ class Actuator:
 
     @property
     def pybullet_clamp(self) -> float:
-        """[rad/s] the one joint speed clamp PyBullet keeps per robot: the smallest limit."""
+        """[rad/s] the one joint speed clamp PyBullet keeps per robot: the smallest limit; with
+        rotors, one they pass unclamped (they turn GEAR times as fast as their joints), so the
+        motor curve alone then limits the legs."""
+        if self.armature > 0:
+            return ROTOR_CLAMP
         return float(self.velocity_limit.min())
 
     def apply(self, tau: np.ndarray, dq: np.ndarray) -> np.ndarray:
@@ -98,6 +109,7 @@ class Actuator:
             "effort_limit": self.effort_limit[per_leg].tolist(),
             "velocity_limit": self.velocity_limit[per_leg].tolist(),
             "saturation_effort": None if self.saturation is None else self.saturation[per_leg].tolist(),
+            "armature": self.armature,
         }
 
 

@@ -10,6 +10,7 @@ from a1_softmix.sim.bullet import pb, pybullet_data
 from a1_softmix import robot
 from a1_softmix.rotations import rotate_inverse
 from a1_softmix.sanity import COL
+from a1_softmix.sim import rotors
 from a1_softmix.sim import terrain as terrain_mod
 from a1_softmix.sim.state import FOOT_CONTACT_N, RobotState
 
@@ -61,11 +62,14 @@ class World:
         sim: SimConfig,
         terrain: terrain_mod.TerrainConfig,
         max_joint_speed: float | None = None,
+        armature: float = 0.0,
     ):
         """max_joint_speed [rad/s]: PyBullet's joint speed clamp (maxJointVelocity); None keeps
         its default of 100 rad/s. Bullet keeps one such value per multibody: it clamps every
         joint of the robot, and each component of the trunk's linear [m/s] and angular
-        [rad/s] velocity, at it (an A1's trunk reaches neither 21 m/s nor 21 rad/s)."""
+        [rad/s] velocity, at it (an A1's trunk reaches neither 21 m/s nor 21 rad/s).
+        armature [kg·m²]: motor rotor inertia per joint, as geared rotor links (sim/rotors.py);
+        0: the URDF as it is."""
         self.n = len(global_ids)
         self.client = pb.connect(pb.DIRECT)
         c = self.client
@@ -86,9 +90,10 @@ class World:
         half = 0.5 * spacing_extent(num_total, sim.spacing)
         self.ground = terrain_mod.build_ground(c, terrain, half)
         self.bodies: list[int] = []
+        urdf = rotors.rotor_urdf(float(armature)) if armature > 0 else robot.URDF
         for xy in self.spawn:
             b = pb.loadURDF(
-                robot.URDF,
+                urdf,
                 [xy[0], xy[1], robot.STANDING_HEIGHT],
                 flags=pb.URDF_USE_INERTIA_FROM_FILE | (0 if sim.visual_shapes else pb.URDF_IGNORE_VISUAL_SHAPES),
                 physicsClientId=c,
@@ -102,6 +107,8 @@ class World:
                 )
             if max_joint_speed is not None:
                 pb.changeDynamics(b, -1, maxJointVelocity=float(max_joint_speed), physicsClientId=c)
+            if armature > 0:
+                rotors.gear_rotors(c, b)
             # Disable the default velocity motors so torque control is pure.
             pb.setJointMotorControlArray(
                 b, self.joint_ids, pb.VELOCITY_CONTROL, forces=[0.0] * 12, physicsClientId=c

@@ -10,3 +10,10 @@ name: a1_motor
 effort_limit: [33.5, 33.5, 33.5]        # hip, thigh, calf [N·m]
 velocity_limit: [21.0, 21.0, 21.0]      # no-load speed [rad/s]
 saturation_effort: [33.5, 33.5, 33.5]   # stall torque of the curve [N·m]
+# Motor rotor inertia per joint [kg·m²], as geared rotor links (a1_softmix/sim/rotors.py).
+# Unitree's own MuJoCo model of the A1 (unitreerobotics/unitree_mujoco, data/a1/xml/a1.xml)
+# and MuJoCo Menagerie's give 0.01; the URDF, and Isaac Gym in the paper's setup, none. Off by
+# default for now: the rotors cost 2.5x the physics, and replayed on them the 5.8 m/s dash
+# policy still runs 4.6 m/s (results/probes/README.md). `actuator.armature=0.01` turns them on;
+# PyBullet's joint clamp is then lifted (it would hold the rotors too), the curve limits the legs.
+armature: 0.0

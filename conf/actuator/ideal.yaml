@@ -7,3 +7,4 @@ name: ideal
 effort_limit: [20.0, 55.0, 55.0]        # hip, thigh, calf [N·m]
 velocity_limit: [100.0, 100.0, 100.0]   # PyBullet's default maxJointVelocity [rad/s]
 saturation_effort: null
+armature: 0.0                           # no rotor inertia (see a1_motor.yaml)

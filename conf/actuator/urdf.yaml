@@ -8,3 +8,4 @@ name: urdf
 effort_limit: [20.0, 55.0, 55.0]        # hip, thigh, calf [N·m]
 velocity_limit: [52.4, 28.6, 28.6]      # [rad/s]
 saturation_effort: null                 # no torque-speed curve
+armature: 0.0                           # no rotor inertia (see a1_motor.yaml)

@@ -59,6 +59,7 @@ actuator:
   - 33.5
   - 33.5
   - 33.5
+  armature: 0.01
 env:
   num_envs: 256
   num_workers: 2

@@ -120,10 +120,11 @@ hydra:
     - eval.episode_s=8
     - eval.traces=false
     - eval.num_workers=0
+    - actuator.armature=0.01
   job:
     name: evaluate
     chdir: false
-    override_dirname: +task=dash,checkpoint=runs/paper/dash_flat_proposed/seed1/model_1318.pt,controller=proposed,eval.episode_s=8,eval.num_envs=4,eval.num_workers=0,eval.traces=false
+    override_dirname: +task=dash,actuator.armature=0.01,checkpoint=runs/paper/dash_flat_proposed/seed1/model_1318.pt,controller=proposed,eval.episode_s=8,eval.num_envs=4,eval.num_workers=0,eval.traces=false
     id: ???
     num: ???
     config_name: evaluate

@@ -5,3 +5,4 @@
 - eval.episode_s=8
 - eval.traces=false
 - eval.num_workers=0
+- actuator.armature=0.01
