@@ -11,7 +11,10 @@ Measured in one run, so the ratios compare like with like on the same machine st
            std 1.5 around a standing policy (mean 0), on both terrains;
   paper    one PPO iteration at paper scale (256 robots x 24 steps), split into
            collection and learning, and the memory of that process tree;
-  mpc      the convex MPC: solve time per robot (median, p99) and control steps/s.
+  mpc      the convex MPC: solve time per robot (median, p99) and control steps/s;
+  check    the prediction checked: a real velocity/proposed training of
+           ``bench.check_iterations`` iterations per terrain at paper scale (256 robots,
+           env.num_workers of the config), whose own summary.json gives its s_per_it.
 Writes results/bench.json (or bench.out=PATH). Run it on an otherwise idle machine.
 """
 
@@ -37,7 +40,9 @@ from a1_softmix.sim.bullet import pb
 from a1_softmix.sim.actuator import Actuator
 from a1_softmix.sim.world import World
 
-DEFAULTS = {"robots": 32, "steps": 150, "paper_envs": 256, "paper_iterations": 3, "mpc_robots": 4,
+# robots: one worker's share of a paper run (256 robots / 2 workers), so the fixed per-step
+# costs of the pool weigh as much as in training.
+DEFAULTS = {"robots": 128, "steps": 60, "check_iterations": 50, "paper_envs": 256, "paper_iterations": 3, "mpc_robots": 4,
             "mpc_seconds": 2.0, "out": "results/bench.json"}
 
 
@@ -175,6 +180,22 @@ def mpc_rate(n: int, seconds: float) -> dict:
             "mpc_fell": int(buf["terminated"].sum())}
 
 
+def check_run(terrain: str, iterations: int, overrides: list[str]) -> dict:
+    """s_per_it of a real training of ``iterations`` iterations (velocity, proposed, paper
+    scale), from the summary.json the run writes itself; run in a fresh directory."""
+    import subprocess
+    import tempfile
+
+    with tempfile.TemporaryDirectory(prefix="bench_check_") as tmp:
+        cmd = [sys.executable, "-m", "a1_softmix.train", "+task=velocity", f"terrain={terrain}", "resume=false",
+               f"train.max_iterations={iterations}", f"train.save_interval={iterations}",
+               f"hydra.run.dir={tmp}", *overrides]
+        subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL)
+        speed = json.loads((Path(tmp) / "summary.json").read_text())["speed"]
+    return {f"check_{terrain}_s_per_it": speed["s_per_it"], f"check_{terrain}_collect_s_per_it": speed["collect_s_per_it"],
+            f"check_{terrain}_learn_s_per_it": speed["learn_s_per_it"]}
+
+
 def main(argv: list[str]) -> dict:
     opts = dict(DEFAULTS)
     overrides = []
@@ -204,6 +225,9 @@ def main(argv: list[str]) -> dict:
         ("paper", lambda: paper_iteration(flat, opts["paper_envs"], opts["paper_iterations"])),
         ("mpc", lambda: mpc_rate(opts["mpc_robots"], opts["mpc_seconds"])),
     ]
+    if opts["check_iterations"] > 0:
+        stages += [(f"check_{t}", lambda t=t: check_run(t, opts["check_iterations"], overrides))
+                   for t in ("flat", "uneven")]
     for name, fn in stages:
         t0 = time.perf_counter()
         r = fn()
@@ -221,6 +245,13 @@ def main(argv: list[str]) -> dict:
         slow = out["pool2_substeps_per_s"] / out[f"train_like_{terrain}_substeps_per_s"]
         it = out["collect_s_per_iter"] * slow + out["learn_s_per_iter"]
         out[f"paper_run_minutes_{terrain}_train_like"] = it * flat.train.max_iterations / 60.0
+        out[f"predicted_{terrain}_s_per_it"] = it
+        if f"check_{terrain}_s_per_it" in out:  # > 1: the real run was slower than predicted
+            out[f"check_{terrain}_over_predicted"] = out[f"check_{terrain}_s_per_it"] / it
+    # The shortest paper run the physics itself allows: the bare loop's rate on every core,
+    # with no pool, task, observation or learning at all.
+    substeps = flat.env.num_envs * flat.train.num_steps_per_env * flat.env.sim.decimation * flat.train.max_iterations
+    out["physics_floor_minutes_flat"] = substeps / (out["bare_substeps_per_s"] * (os.cpu_count() or 1)) / 60.0
     out = {k: (round(v, 4) if isinstance(v, float) else v) for k, v in out.items()}
     out["targets"] = {"pool_over_bare": ">= 0.9", "scaling_2_over_1": ">= 1.8", "uneven_over_flat": ">= 0.5",
                       "actuator_over_ideal": ">= 0.95", "train_like_uneven_over_flat": ">= 0.67",
@@ -233,7 +264,7 @@ def main(argv: list[str]) -> dict:
         "dt": flat.env.sim.dt, "decimation": flat.env.sim.decimation, "paper_envs": opts["paper_envs"],
         "cpu_count": os.cpu_count(), "machine": platform.machine(), "python": platform.python_version(),
         "torch_threads": flat.train.torch_threads, "actuator": flat.actuator.name,
-        "train_like_action_std": TRAIN_LIKE_STD, "date": time.strftime("%Y-%m-%d %H:%M"),
+        "train_like_action_std": TRAIN_LIKE_STD, "check_iterations": opts["check_iterations"], "date": time.strftime("%Y-%m-%d %H:%M"),
         "load_avg_at_end": os.getloadavg()[0],
     }
     path = Path(opts["out"])
