@@ -8,13 +8,16 @@ Measured in one run, so the ratios compare like with like on the same machine st
   ideal    pool1 again under actuator=ideal (the pre-motor-model physics): the cost of the
            default actuator model is actuator_over_ideal;
   train    2 workers with the actions training samples late in a run: a clipped Gaussian at
-           std 1.5 around a standing policy (mean 0), on both terrains;
-  paper    one PPO iteration at paper scale (256 robots x 24 steps), split into
-           collection and learning, and the memory of that process tree;
+           std 1.5 around a standing policy (mean 0), on both terrains: their ratio
+           scales the paper iteration to uneven ground;
+  paper    real PPO iterations at paper scale (256 robots x 24 steps, the initial policy),
+           split into collection and learning, and the memory of that process tree: the
+           predicted paper run (paper_run_minutes_<terrain>);
   mpc      the convex MPC: solve time per robot (median, p99) and control steps/s;
   check    the prediction checked: a real velocity/proposed training of
            ``bench.check_iterations`` iterations per terrain at paper scale (256 robots,
            env.num_workers of the config), whose own summary.json gives its s_per_it.
+The throughput cases run in ``bench.repeats`` interleaved rounds (medians; ratios per round).
 Writes results/bench.json (or bench.out=PATH). Run it on an otherwise idle machine.
 """
 
@@ -42,7 +45,7 @@ from a1_softmix.sim.world import World
 
 # robots: one worker's share of a paper run (256 robots / 2 workers), so the fixed per-step
 # costs of the pool weigh as much as in training.
-DEFAULTS = {"robots": 128, "steps": 60, "check_iterations": 50, "paper_envs": 256, "paper_iterations": 3, "mpc_robots": 4,
+DEFAULTS = {"robots": 128, "steps": 60, "repeats": 3, "check_iterations": 50, "paper_envs": 256, "paper_iterations": 3, "mpc_robots": 4,
             "mpc_seconds": 2.0, "out": "results/bench.json"}
 
 
@@ -150,9 +153,7 @@ def paper_iteration(cfg, n: int, iterations: int) -> dict:
     finally:
         env.close()
     c, lr = float(np.median(collect[1:] or collect)), float(np.median(learn[1:] or learn))
-    return {"collect_s_per_iter": c, "learn_s_per_iter": lr,
-            "paper_run_minutes": (c + lr) * cfg.train.max_iterations / 60.0,
-            "peak_rss_mb_256": peak[0], "peak_pss_mb_256": peak[1]}
+    return {"collect_s_per_iter": c, "learn_s_per_iter": lr, "peak_rss_mb_256": peak[0], "peak_pss_mb_256": peak[1]}
 
 
 def mpc_rate(n: int, seconds: float) -> dict:
@@ -213,15 +214,36 @@ def main(argv: list[str]) -> dict:
     uneven = compose_cfg("terrain=uneven", *overrides)
     ideal = compose_cfg("actuator=ideal", *overrides)
     n, steps = opts["robots"], opts["steps"]
-    out: dict = {}
+    # Throughput cases, run ``repeats`` times in interleaved rounds: this VM's speed drifts by
+    # up to 1.7x between minutes, so each ratio is taken within a round, and every figure
+    # is the median over rounds (the spread of the ratios goes into ratio_spread).
+    rates = {
+        "bare_substeps_per_s": lambda: bare_loop(flat, n, steps),
+        "pool1_substeps_per_s": lambda: pool_rate(flat, n, steps, 1),
+        "pool2_substeps_per_s": lambda: pool_rate(flat, n, steps, 2),
+        "pool2_uneven_substeps_per_s": lambda: pool_rate(uneven, n, steps, 2),
+        "pool1_ideal_substeps_per_s": lambda: pool_rate(ideal, n, steps, 1),
+        "train_like_flat_substeps_per_s": lambda: pool_rate(flat, n, steps, 2, train_like_actions),
+        "train_like_uneven_substeps_per_s": lambda: pool_rate(uneven, n, steps, 2, train_like_actions),
+    }
+    ratios = {
+        "pool_over_bare": ("pool1_substeps_per_s", "bare_substeps_per_s"),
+        "scaling_2_over_1": ("pool2_substeps_per_s", "pool1_substeps_per_s"),
+        "uneven_over_flat": ("pool2_uneven_substeps_per_s", "pool2_substeps_per_s"),
+        "actuator_over_ideal": ("pool1_substeps_per_s", "pool1_ideal_substeps_per_s"),
+        "train_like_uneven_over_flat": ("train_like_uneven_substeps_per_s", "train_like_flat_substeps_per_s"),
+    }
+    rounds = []
+    for r in range(opts["repeats"]):
+        t0 = time.perf_counter()
+        rounds.append({name: fn() for name, fn in rates.items()})
+        print(f"[bench] throughput round {r + 1}/{opts['repeats']} done in {time.perf_counter() - t0:5.1f} s",
+              file=sys.stderr)
+    out: dict = {name: float(np.median([rd[name] for rd in rounds])) for name in rates}
+    per_round = {k: [rd[a] / rd[b] for rd in rounds] for k, (a, b) in ratios.items()}
+    out.update({k: float(np.median(v)) for k, v in per_round.items()})
+    out["ratio_spread"] = {k: [round(min(v), 3), round(max(v), 3)] for k, v in per_round.items()}
     stages = [
-        ("bare_substeps_per_s", lambda: bare_loop(flat, n, steps)),
-        ("pool1_substeps_per_s", lambda: pool_rate(flat, n, steps, 1)),
-        ("pool2_substeps_per_s", lambda: pool_rate(flat, n, steps, 2)),
-        ("pool2_uneven_substeps_per_s", lambda: pool_rate(uneven, n, steps, 2)),
-        ("pool1_ideal_substeps_per_s", lambda: pool_rate(ideal, n, steps, 1)),
-        ("train_like_flat_substeps_per_s", lambda: pool_rate(flat, n, steps, 2, train_like_actions)),
-        ("train_like_uneven_substeps_per_s", lambda: pool_rate(uneven, n, steps, 2, train_like_actions)),
         ("paper", lambda: paper_iteration(flat, opts["paper_envs"], opts["paper_iterations"])),
         ("mpc", lambda: mpc_rate(opts["mpc_robots"], opts["mpc_seconds"])),
     ]
@@ -230,22 +252,15 @@ def main(argv: list[str]) -> dict:
                    for t in ("flat", "uneven")]
     for name, fn in stages:
         t0 = time.perf_counter()
-        r = fn()
-        out.update(r if isinstance(r, dict) else {name: r})
+        out.update(fn())
         print(f"[bench] {name:<28s} done in {time.perf_counter() - t0:5.1f} s", file=sys.stderr)
-    out["pool_over_bare"] = out["pool1_substeps_per_s"] / out["bare_substeps_per_s"]
-    out["scaling_2_over_1"] = out["pool2_substeps_per_s"] / out["pool1_substeps_per_s"]
-    out["uneven_over_flat"] = out["pool2_uneven_substeps_per_s"] / out["pool2_substeps_per_s"]
-    out["actuator_over_ideal"] = out["pool1_substeps_per_s"] / out["pool1_ideal_substeps_per_s"]
-    out["train_like_uneven_over_flat"] = (out["train_like_uneven_substeps_per_s"]
-                                          / out["train_like_flat_substeps_per_s"])
-    # A paper run's minutes per terrain: the measured iteration with its collection slowed
-    # to the train-like rate of that terrain.
+    # A paper run's time per terrain: the real PPO iteration measured at paper scale (flat,
+    # the initial policy), its collection scaled to uneven ground by the train-like ratio.
     for terrain in ("flat", "uneven"):
-        slow = out["pool2_substeps_per_s"] / out[f"train_like_{terrain}_substeps_per_s"]
+        slow = 1.0 if terrain == "flat" else 1.0 / out["train_like_uneven_over_flat"]
         it = out["collect_s_per_iter"] * slow + out["learn_s_per_iter"]
-        out[f"paper_run_minutes_{terrain}_train_like"] = it * flat.train.max_iterations / 60.0
         out[f"predicted_{terrain}_s_per_it"] = it
+        out[f"paper_run_minutes_{terrain}"] = it * flat.train.max_iterations / 60.0
         if f"check_{terrain}_s_per_it" in out:  # > 1: the real run was slower than predicted
             out[f"check_{terrain}_over_predicted"] = out[f"check_{terrain}_s_per_it"] / it
     # The shortest paper run the physics itself allows: the bare loop's rate on every core,
@@ -255,8 +270,7 @@ def main(argv: list[str]) -> dict:
     out = {k: (round(v, 4) if isinstance(v, float) else v) for k, v in out.items()}
     out["targets"] = {"pool_over_bare": ">= 0.9", "scaling_2_over_1": ">= 1.8", "uneven_over_flat": ">= 0.5",
                       "actuator_over_ideal": ">= 0.95", "train_like_uneven_over_flat": ">= 0.67",
-                      "paper_run_minutes_flat_train_like": "<= 35",
-                      "paper_run_minutes": "<= 30", "peak_rss_mb_256": "<= 2000",
+                      "paper_run_minutes_flat": "<= 35", "peak_rss_mb_256": "<= 2000",
                       "mpc_solve_ms_median": "<= 0.7"}
     out["setup"] = {
         "command": "python -m a1_softmix.bench " + " ".join(argv), "commit": cli.git_commit(),
@@ -264,7 +278,8 @@ def main(argv: list[str]) -> dict:
         "dt": flat.env.sim.dt, "decimation": flat.env.sim.decimation, "paper_envs": opts["paper_envs"],
         "cpu_count": os.cpu_count(), "machine": platform.machine(), "python": platform.python_version(),
         "torch_threads": flat.train.torch_threads, "actuator": flat.actuator.name,
-        "train_like_action_std": TRAIN_LIKE_STD, "check_iterations": opts["check_iterations"], "date": time.strftime("%Y-%m-%d %H:%M"),
+        "train_like_action_std": TRAIN_LIKE_STD, "check_iterations": opts["check_iterations"],
+        "repeats": opts["repeats"], "date": time.strftime("%Y-%m-%d %H:%M"),
         "load_avg_at_end": os.getloadavg()[0],
     }
     path = Path(opts["out"])
@@ -272,7 +287,7 @@ def main(argv: list[str]) -> dict:
     path.write_text(json.dumps(out, indent=2))
     width = max(len(k) for k in out)
     for k, v in out.items():
-        if k not in ("targets", "setup"):
+        if k not in ("targets", "setup", "ratio_spread"):
             print(f"{k:<{width}}  {v}")
     print(f"wrote {path}")
     return out

@@ -59,7 +59,7 @@ def stages(scale: str, out: Path) -> list[Stage]:
         Stage("train joint-PD baseline (velocity, flat, seed 1)",
               ["-m", "a1_softmix.train", "+task=velocity", "controller=joint_pd", s], 1.0),
         Stage(f"train Table III policies (velocity x flat,uneven x proposed,hybrid x {n} seeds)",
-              [*train, "+experiment=table3", seeds, s], 7.0 * n),  # uneven ~2.5x flat per iteration
+              [*train, "+experiment=table3", seeds, s], 4.0 * n),  # uneven ~1.1x flat per iteration (results/speed)
         Stage(f"train Table IV policies (dash x flat x proposed,hybrid x {n} seeds)",
               [*train, "+experiment=table4", seeds, s], 2.0 * n),
         Stage("train the dash position-only mix (seed 1)",

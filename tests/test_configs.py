@@ -84,14 +84,14 @@ def test_bench_writes_every_figure_it_promises(tmp_path):
     out = tmp_path / "bench.json"
     r = run_module("a1_softmix.bench", "bench.robots=4", "bench.steps=5", "bench.paper_envs=8",
                    "bench.paper_iterations=1", "bench.mpc_seconds=0.4", f"bench.out={out}",
-                   "bench.check_iterations=2", "env.num_envs=8", cwd=tmp_path, timeout=300)
+                   "bench.check_iterations=2", "bench.repeats=2", "env.num_envs=8", cwd=tmp_path, timeout=300)
     assert r.returncode == 0, r.stderr[-2000:]
     b = json.loads(out.read_text())
     for key in ("bare_substeps_per_s", "pool1_substeps_per_s", "pool2_substeps_per_s", "pool_over_bare",
                 "scaling_2_over_1", "uneven_over_flat", "collect_s_per_iter", "learn_s_per_iter",
-                "paper_run_minutes", "peak_rss_mb_256", "mpc_solve_ms_median", "mpc_solve_ms_p99",
+                "paper_run_minutes_flat", "paper_run_minutes_uneven", "peak_rss_mb_256", "mpc_solve_ms_median", "mpc_solve_ms_p99",
                 "mpc_control_steps_per_s", "actuator_over_ideal", "train_like_uneven_over_flat",
-                "paper_run_minutes_flat_train_like", "paper_run_minutes_uneven_train_like",
+                "physics_floor_minutes_flat",
                 "check_flat_s_per_it", "check_uneven_s_per_it", "predicted_flat_s_per_it",
                 "check_flat_over_predicted", "check_uneven_over_predicted"):
         assert b[key] > 0, key
