@@ -13,7 +13,8 @@ saturation_effort: [33.5, 33.5, 33.5]   # stall torque of the curve [N·m]
 # Motor rotor inertia per joint [kg·m²], as geared rotor links (a1_softmix/sim/rotors.py).
 # Unitree's own MuJoCo model of the A1 (unitreerobotics/unitree_mujoco, data/a1/xml/a1.xml)
 # and MuJoCo Menagerie's give 0.01; the URDF, and Isaac Gym in the paper's setup, none. Off by
-# default for now: the rotors cost 2.5x the physics, and replayed on them the 5.8 m/s dash
-# policy still runs 4.6 m/s (results/probes/README.md). `actuator.armature=0.01` turns them on;
+# default: they cost 1.5x per training iteration (2.5x the physics), and they do not bring the
+# dash under the 4 m/s bound: replayed on them the 5.8 m/s dash policy runs 4.6 m/s, and a dash
+# policy trained on them runs 4.1 m/s by iteration 550 of 2000 (results/probes/README.md). `actuator.armature=0.01` turns them on;
 # PyBullet's joint clamp is then lifted (it would hold the rotors too), the curve limits the legs.
 armature: 0.0

@@ -1,0 +1,8 @@
+- +task=dash
+- controller=proposed
+- checkpoint=runs/rotors/dash_flat_proposed/seed1/model_550.pt
+- eval.num_envs=4
+- eval.episode_s=8
+- eval.traces=false
+- eval.num_workers=0
+- actuator.armature=0.01
