@@ -186,7 +186,7 @@ def test_readme_carries_the_current_status_section_and_links_the_history(tmp_pat
     assert "[STATUS.md](STATUS.md)" in readme
 
 
-def test_a_run_still_training_is_labelled_with_the_setup_of_its_hydra_config(tmp_path):
+def test_a_run_still_training_is_labelled_in_progress_with_the_setup_of_its_hydra_config(tmp_path):
     from experiments.report.runs import load_training
 
     for name, cfg in (("velocity_uneven_proposed", "train: {recipe: isaacgymenvs}\nactuator: {name: a1_motor}\n"),
@@ -196,7 +196,7 @@ def test_a_run_still_training_is_labelled_with_the_setup_of_its_hydra_config(tmp
         (run / ".hydra" / "config.yaml").write_text(cfg)
         (run / "training.csv").write_text("iteration,action_std\n0,1.0\n")
     labels = load_training(tmp_path).groupby("terrain").setup.first()
-    assert labels.to_dict() == {"uneven": "isaacgymenvs, a1_motor", "flat": "legged_gym, ideal"}
+    assert labels.to_dict() == {"uneven": "isaacgymenvs, a1_motor, in progress", "flat": "legged_gym, ideal, in progress"}
 
 
 def test_render_writes_gif(tmp_path):

@@ -129,13 +129,16 @@ def run_config(run: Path) -> dict | None:
 
 def load_training(root: Path) -> pd.DataFrame:
     """Every run's training.csv (one row per PPO iteration) with task, terrain, controller,
-    seed and setup (``setup_label``) columns; empty if no run has one."""
+    seed and setup (``setup_label``, plus ", in progress" for a run without summary.json)
+    columns; empty if no run has one."""
     frames = []
     for r in find_runs(root).itertuples():
         df = _read_csv(r.path / "training.csv")
         if df is not None and len(df):
+            summary = read_json(r.path / "summary.json")
+            setup = setup_label(summary, run_config(r.path)) + ("" if summary else ", in progress")
             frames.append(df.assign(task=r.task, terrain=r.terrain, controller=r.controller, seed=r.seed,
-                                    setup=setup_label(read_json(r.path / "summary.json"), run_config(r.path))))
+                                    setup=setup))
     return pd.concat(frames, ignore_index=True) if frames else pd.DataFrame()
 
 
