@@ -263,10 +263,11 @@ def main(argv: list[str]) -> dict:
         out[f"paper_run_minutes_{terrain}"] = it * flat.train.max_iterations / 60.0
         if f"check_{terrain}_s_per_it" in out:  # > 1: the real run was slower than predicted
             out[f"check_{terrain}_over_predicted"] = out[f"check_{terrain}_s_per_it"] / it
-    # The shortest paper run the physics itself allows: the bare loop's rate on every core,
-    # with no pool, task, observation or learning at all.
+    # A flat paper run's minutes if every core stepped at the bare loop's rate, with no pool,
+    # task, observation or learning at all: what the physics itself costs at this step
+    # (standing robots; a training's robots touch the ground less or more).
     substeps = flat.env.num_envs * flat.train.num_steps_per_env * flat.env.sim.decimation * flat.train.max_iterations
-    out["physics_floor_minutes_flat"] = substeps / (out["bare_substeps_per_s"] * (os.cpu_count() or 1)) / 60.0
+    out["bare_physics_minutes_flat"] = substeps / (out["bare_substeps_per_s"] * (os.cpu_count() or 1)) / 60.0
     out = {k: (round(v, 4) if isinstance(v, float) else v) for k, v in out.items()}
     out["targets"] = {"pool_over_bare": ">= 0.9", "scaling_2_over_1": ">= 1.8", "uneven_over_flat": ">= 0.5",
                       "actuator_over_ideal": ">= 0.95", "train_like_uneven_over_flat": ">= 0.67",

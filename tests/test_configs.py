@@ -91,7 +91,7 @@ def test_bench_writes_every_figure_it_promises(tmp_path):
                 "scaling_2_over_1", "uneven_over_flat", "collect_s_per_iter", "learn_s_per_iter",
                 "paper_run_minutes_flat", "paper_run_minutes_uneven", "peak_rss_mb_256", "mpc_solve_ms_median", "mpc_solve_ms_p99",
                 "mpc_control_steps_per_s", "actuator_over_ideal", "train_like_uneven_over_flat",
-                "physics_floor_minutes_flat",
+                "bare_physics_minutes_flat",
                 "check_flat_s_per_it", "check_uneven_s_per_it", "predicted_flat_s_per_it",
                 "check_flat_over_predicted", "check_uneven_over_predicted"):
         assert b[key] > 0, key
