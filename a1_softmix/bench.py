@@ -1,8 +1,13 @@
 """Throughput benchmark: ``python -m a1_softmix.bench [hydra overrides]`` (``make bench``).
 
 Measured in one run, so the ratios compare like with like on the same machine state:
-  bare     a minimal single-process loop (Python PD + stepSimulation) over the same
-           robots and worlds as the pool, without the controller stack or the task;
+  bare     the pool1 case's own PyBullet calls (torques, resets) replayed in one process
+           on fresh worlds with nothing else (a1_softmix/replay.py): the same trajectory
+           bit for bit (``bare_replay_max_q_diff`` 0), so pool_over_bare is the cost of
+           everything around the physics; ``bare_train_like`` replays the flat train-like
+           case the same way: the physics floor of a training (bare_physics_minutes_flat);
+  standing the earlier bare loop: Python PD holding the standing pose, for comparison with
+           bench.json files before the replay (standing robots are less physics work);
   pool1/2  the full env (stack, task, observations) in 1 and 2 worker processes,
            on flat and on uneven ground, with small random actions U(-0.2, 0.2);
   ideal    pool1 again under actuator=ideal (the pre-motor-model physics): the cost of the
@@ -37,6 +42,8 @@ from hydra import compose, initialize_config_dir
 
 from a1_softmix import cli, robot
 from a1_softmix.config import CONF_DIR, batch_spec, register_configs, validate
+from a1_softmix import replay
+from a1_softmix.envs.batch import buffer_spec
 from a1_softmix.envs.pool import RobotPool
 from a1_softmix.envs.vecenv import A1VecEnv
 from a1_softmix.sim.bullet import pb
@@ -57,7 +64,7 @@ def compose_cfg(*overrides: str):
     return cfg
 
 
-def bare_loop(cfg, n: int, steps: int) -> float:
+def standing_loop(cfg, n: int, steps: int) -> float:
     """Robot substeps/s of read joints -> PD to the standing pose -> torque -> step."""
     spec = batch_spec(cfg, n, 0)
     per = spec.sim.robots_per_world
@@ -96,12 +103,17 @@ def train_like_actions(rng, shape):
     return np.clip(rng.normal(0.0, TRAIN_LIKE_STD, shape), -1.0, 1.0)
 
 
+def bench_actions(spec, steps: int, sample) -> np.ndarray:
+    """(steps, n, A) float32 actions from ``sample``, the same for every case that asks."""
+    shape, _ = buffer_spec(spec)["action"]
+    return sample(np.random.default_rng(0), (steps, *shape)).astype(np.float32)
+
+
 def pool_rate(cfg, n: int, steps: int, workers: int, sample=small_actions) -> float:
     """Robot substeps/s of the full env with ``workers`` processes and actions from ``sample``."""
     spec = batch_spec(cfg, n, 0)
+    actions = bench_actions(spec, steps, sample)
     pool = RobotPool(spec, workers)
-    rng = np.random.default_rng(0)
-    actions = sample(rng, (steps, *pool.buffers["action"].shape)).astype(np.float32)
     try:
         pool.reset()
         t0 = time.perf_counter()
@@ -217,8 +229,22 @@ def main(argv: list[str]) -> dict:
     # Throughput cases, run ``repeats`` times in interleaved rounds: this VM's speed drifts by
     # up to 1.7x between minutes, so each ratio is taken within a round, and every figure
     # is the median over rounds (the spread of the ratios goes into ratio_spread).
+    recordings = {}  # the replayed cases' PyBullet calls, recorded once (untimed)
+    for name, sample in (("small", small_actions), ("train_like", train_like_actions)):
+        spec = batch_spec(flat, n, 0)
+        recordings[name] = replay.record(spec, bench_actions(spec, steps, sample))
+    motors = Actuator(batch_spec(flat, n, 0).actuator)
+    q_diff = []
+
+    def bare(name):
+        rate, diff = replay.replay(recordings[name], motors.pybullet_clamp, motors.armature)
+        q_diff.append(diff)
+        return rate
+
     rates = {
-        "bare_substeps_per_s": lambda: bare_loop(flat, n, steps),
+        "bare_substeps_per_s": lambda: bare("small"),
+        "bare_train_like_flat_substeps_per_s": lambda: bare("train_like"),
+        "bare_standing_substeps_per_s": lambda: standing_loop(flat, n, steps),
         "pool1_substeps_per_s": lambda: pool_rate(flat, n, steps, 1),
         "pool2_substeps_per_s": lambda: pool_rate(flat, n, steps, 2),
         "pool2_uneven_substeps_per_s": lambda: pool_rate(uneven, n, steps, 2),
@@ -228,6 +254,8 @@ def main(argv: list[str]) -> dict:
     }
     ratios = {
         "pool_over_bare": ("pool1_substeps_per_s", "bare_substeps_per_s"),
+        "train_like_pool2_over_bare": ("train_like_flat_substeps_per_s", "bare_train_like_flat_substeps_per_s"),
+        "moving_over_standing": ("bare_substeps_per_s", "bare_standing_substeps_per_s"),
         "scaling_2_over_1": ("pool2_substeps_per_s", "pool1_substeps_per_s"),
         "uneven_over_flat": ("pool2_uneven_substeps_per_s", "pool2_substeps_per_s"),
         "actuator_over_ideal": ("pool1_substeps_per_s", "pool1_ideal_substeps_per_s"),
@@ -243,6 +271,7 @@ def main(argv: list[str]) -> dict:
     per_round = {k: [rd[a] / rd[b] for rd in rounds] for k, (a, b) in ratios.items()}
     out.update({k: float(np.median(v)) for k, v in per_round.items()})
     out["ratio_spread"] = {k: [round(min(v), 3), round(max(v), 3)] for k, v in per_round.items()}
+    out["bare_replay_max_q_diff"] = max(q_diff)  # 0.0: the replay is the pool's physics bit for bit
     stages = [
         ("paper", lambda: paper_iteration(flat, opts["paper_envs"], opts["paper_iterations"])),
         ("mpc", lambda: mpc_rate(opts["mpc_robots"], opts["mpc_seconds"])),
@@ -263,16 +292,17 @@ def main(argv: list[str]) -> dict:
         out[f"paper_run_minutes_{terrain}"] = it * flat.train.max_iterations / 60.0
         if f"check_{terrain}_s_per_it" in out:  # > 1: the real run was slower than predicted
             out[f"check_{terrain}_over_predicted"] = out[f"check_{terrain}_s_per_it"] / it
-    # A flat paper run's minutes if every core stepped at the bare loop's rate, with no pool,
-    # task, observation or learning at all: what the physics itself costs at this step
-    # (standing robots; a training's robots touch the ground less or more).
+    # A flat paper run's minutes if every core stepped the train-like case's own physics at the
+    # bare replay's rate, with no pool, task, observation or learning at all: what the
+    # physics itself costs at this step.
     substeps = flat.env.num_envs * flat.train.num_steps_per_env * flat.env.sim.decimation * flat.train.max_iterations
-    out["bare_physics_minutes_flat"] = substeps / (out["bare_substeps_per_s"] * (os.cpu_count() or 1)) / 60.0
+    out["bare_physics_minutes_flat"] = substeps / (out["bare_train_like_flat_substeps_per_s"]
+                                                   * (os.cpu_count() or 1)) / 60.0
     out = {k: (round(v, 4) if isinstance(v, float) else v) for k, v in out.items()}
     out["targets"] = {"pool_over_bare": ">= 0.9", "scaling_2_over_1": ">= 1.8", "uneven_over_flat": ">= 0.5",
                       "actuator_over_ideal": ">= 0.95", "train_like_uneven_over_flat": ">= 0.67",
                       "paper_run_minutes_flat": "<= 35", "peak_rss_mb_256": "<= 2000",
-                      "mpc_solve_ms_median": "<= 0.7"}
+                      "mpc_solve_ms_median": "<= 0.7", "bare_replay_max_q_diff": "== 0"}
     out["setup"] = {
         "command": "python -m a1_softmix.bench " + " ".join(argv), "commit": cli.git_commit(),
         "robots": n, "steps": steps, "robots_per_world": flat.env.sim.robots_per_world,

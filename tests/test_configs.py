@@ -91,11 +91,13 @@ def test_bench_writes_every_figure_it_promises(tmp_path):
                 "scaling_2_over_1", "uneven_over_flat", "collect_s_per_iter", "learn_s_per_iter",
                 "paper_run_minutes_flat", "paper_run_minutes_uneven", "peak_rss_mb_256", "mpc_solve_ms_median", "mpc_solve_ms_p99",
                 "mpc_control_steps_per_s", "actuator_over_ideal", "train_like_uneven_over_flat",
-                "bare_physics_minutes_flat",
+                "bare_physics_minutes_flat", "bare_train_like_flat_substeps_per_s", "bare_standing_substeps_per_s",
+                "moving_over_standing", "train_like_pool2_over_bare",
                 "check_flat_s_per_it", "check_uneven_s_per_it", "predicted_flat_s_per_it",
                 "check_flat_over_predicted", "check_uneven_over_predicted"):
         assert b[key] > 0, key
     assert b["setup"]["actuator"] == "a1_motor"
+    assert b["bare_replay_max_q_diff"] == 0.0  # the bare case is the pool's own physics
 
 
 def test_committed_results_are_not_hidden_by_gitignore():
