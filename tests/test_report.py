@@ -164,6 +164,19 @@ def test_build_writes_tables_figures_readme(runs, tmp_path):
     assert "1.000 ± 0.000 -> 0.600 m/s" in readme  # two seeds of vx 1.0 with, one without
 
 
+def test_readme_is_one_page_and_the_run_lists_go_to_runs_md(runs, tmp_path):
+    out = tmp_path / "results"
+    R.build(runs, out)
+    readme, runs_md = (out / "README.md").read_text(), (out / "runs.md").read_text()
+    # The per-run provenance (every training and evaluation, with its commit) lives in runs.md.
+    assert "Training runs (summary.json" in runs_md and "Evaluations (metrics.json" in runs_md
+    assert "Final training weights" in runs_md
+    assert "Training runs (summary.json" not in readme and "Evaluations (metrics.json" not in readme
+    assert "[runs.md](runs.md)" in readme
+    for section in ("## Setup", "## Tables", "## Figures", "## The paper's claims"):
+        assert section in readme, section
+
+
 def test_missing_runs_do_not_crash(tmp_path):
     out = tmp_path / "results"
     res = R.build(tmp_path / "nothing_here", out)

@@ -1,4 +1,6 @@
-"""results/README.md: what was run, the tables, the figures, the claims' verdicts, the disagreements."""
+"""results/README.md, one page: the setup, the tables, the figures, the claims' verdicts, the
+disagreements; and results/runs.md beside it: every training run and evaluation with its
+commit (the provenance the page rests on)."""
 
 from __future__ import annotations
 
@@ -132,6 +134,28 @@ def _status_notes(out: Path) -> list[str]:
             "History of earlier runs and the provenance of every file: [STATUS.md](STATUS.md).", ""]
 
 
+def _short(commit: str) -> str:
+    return commit[:7] + ("-dirty" if commit.endswith("-dirty") else "")
+
+
+def write_runs_md(out: Path, runs_root: Path, summaries, metrics, fw) -> str:
+    """results/runs.md: every run and evaluation the page's numbers come from, and the final weights."""
+    text = "\n".join([
+        "# Runs and evaluations behind results/README.md",
+        "",
+        f"Made by `python -m experiments.report --runs {runs_root} --out {out}` from the run files only.",
+        "",
+        runs_markdown(summaries, metrics),
+        "",
+        "Final training weights (mean of the last 10% of weights.csv rows; w_pos = joint-position vs IK"
+        " weight, w_tau = direct-torque vs PD weight):",
+        "",
+        final_weights_markdown(fw),
+    ]) + "\n"
+    (out / "runs.md").write_text(text)
+    return text
+
+
 def write_readme(out: Path, runs_root: Path, summaries, metrics, t3, t4, fw, figures: dict, claims) -> str:
     scales = sorted({str(s) for s in summaries.get("scale", pd.Series(dtype=str)).dropna()})
     seeds = sorted({int(s) for s in pd.concat([summaries.get("seed", pd.Series(dtype=int)),
@@ -141,23 +165,24 @@ def write_readme(out: Path, runs_root: Path, summaries, metrics, t3, t4, fw, fig
     run_cpus = sorted({int(c) for c in summaries.get("cpu_count", pd.Series(dtype=float)).dropna()})
     wall_key = "wall_s_total" if "wall_s_total" in summaries else "wall_s_this_session"
     wall = pd.to_numeric(summaries.get(wall_key, pd.Series(dtype=float)), errors="coerce").dropna()
+    write_runs_md(out, runs_root, summaries, metrics, fw)
     lines = [
         "# Results",
         "",
-        f"Made by `python -m experiments.report --runs {runs_root} --out {out}` from the run files only.",
+        f"Made by `python -m experiments.report --runs {runs_root} --out {out}` from the run files only."
+        " Every run and evaluation behind these numbers, with its commit: [runs.md](runs.md).",
         "",
         *_status_notes(out),
-        "## What was run",
+        "## Setup",
         "",
         f"- Scale(s): {', '.join(scales) or 'n/a'}; seeds: {', '.join(map(str, seeds)) or 'n/a'}.",
-        f"- Commit(s): {', '.join(commits) or 'n/a'}"
+        f"- Commits: {', '.join(_short(c) for c in commits) or 'n/a'}"
         + (" (`-dirty`: uncommitted changes, saved in each run's git/)." if any("dirty" in c for c in commits) else "."),
         f"- Machine: {os.cpu_count()} CPU cores (this report's machine)"
         + (f"; the training runs recorded {', '.join(map(str, run_cpus))} cores" if run_cpus else "") + ".",
-        f"- Training wall time: {wall.sum():.0f} s in all over {len(wall)} runs."
+        f"- Training wall time: {wall.sum() / 3600:.1f} h in all over {len(wall)} runs"
+        f" ({wall.min() / 60:.0f}-{wall.max() / 60:.0f} min each; summary.json, resumes included)."
         if len(wall) else "- Training wall time: n/a (no summary.json).",
-        "",
-        runs_markdown(summaries, metrics),
         "",
         "## Tables",
         "",
@@ -175,8 +200,7 @@ def write_readme(out: Path, runs_root: Path, summaries, metrics, t3, t4, fw, fig
     ]
     for name, (ok, caption) in figures.items():
         lines.append(f"![{caption}]({name})\n" if ok else f"- {name}: not produced ({caption}).\n")
-    lines += ["Final training weights (mean of the last 10% of weights.csv rows; w_pos = joint-position vs IK"
-              " weight, w_tau = direct-torque vs PD weight):", "", final_weights_markdown(fw), "",
+    lines += ["Final training weights per run: [runs.md](runs.md).", "",
               "## The paper's claims", "", METHOD, ""]
     for num, title, verdict, text in claims:
         lines.append(f"{num}. **{title}: {verdict}.** {text}.")
