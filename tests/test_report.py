@@ -296,3 +296,14 @@ def test_contact_load_finds_the_plane_under_the_field_and_none_once_it_is_lowere
     # ... and lowered 0.5 m the plane is out of reach of robots standing on the field
     assert out["uneven_low_plane amp=0.2"]["plane_contacts"] == 0
     assert -0.05 < out["uneven_low_plane amp=0.2"]["lowest_link_z_m"] < 0.05
+
+
+def test_weight_curve_over_seeds_is_their_mean_with_a_min_to_max_band(tmp_path):
+    root = tmp_path / "runs"
+    for seed, w_pos in ((1, 0.2), (2, 0.5), (3, 0.8)):
+        _write_training(root / "velocity_flat_proposed" / f"seed{seed}", w_pos, 0.3, seed=seed)
+    c = R.weight_curves(R.load_weights(root), R.W_POS)[("velocity", "flat", "proposed")]
+    assert (c["seeds"] == 3).all()
+    np.testing.assert_allclose(c["mean"], 0.5)
+    np.testing.assert_allclose(c["min"], 0.2)
+    np.testing.assert_allclose(c["max"], 0.8)

@@ -41,10 +41,9 @@ def _plot_curves(curves: dict, ylabel: str, title: str, path: Path) -> bool:
         n = int(c["seeds"].max())
         progress = "" if c["finished"].iloc[0] else f" (in progress: {int(c['env_step'].max())} steps)"
         line, = ax.plot(c["env_step"], c["mean"], lw=1.4, ls="-" if not progress else "--",
-                        label=run_label(*key) + (f" ({n} seeds)" if n > 1 else "") + progress)
+                        label=run_label(*key) + (f" ({n} seeds: mean, min-max band)" if n > 1 else "") + progress)
         if n > 1:
-            sd = c["std"].fillna(0.0)
-            ax.fill_between(c["env_step"], c["mean"] - sd, c["mean"] + sd, color=line.get_color(), alpha=0.2)
+            ax.fill_between(c["env_step"], c["min"], c["max"], color=line.get_color(), alpha=0.2)
     ax.set_xlabel("training env steps per robot (policy steps of 0.02 s)")
     ax.set_ylabel(ylabel)
     ax.set_ylim(-0.02, 1.02)

@@ -9,7 +9,8 @@ W_POS, W_TAU = "joint_position", "torque"
 
 
 def weight_curves(weights: pd.DataFrame, member: str) -> dict[tuple, pd.DataFrame]:
-    """(task, terrain, controller) -> DataFrame(env_step, mean, std, seeds) of one weight over seeds."""
+    """(task, terrain, controller) -> DataFrame(env_step, mean, min, max, seeds) of one weight over
+    seeds (figs. 3-4 draw the mean and the min-max band)."""
     out = {}
     if weights.empty or member not in weights:
         return out
@@ -18,7 +19,7 @@ def weight_curves(weights: pd.DataFrame, member: str) -> dict[tuple, pd.DataFram
     w = weights.dropna(subset=[member]).drop_duplicates(
         ["task", "terrain", "controller", "seed", "env_step"], keep="last")
     for key, g in w.groupby(["task", "terrain", "controller"], sort=True):
-        agg = g.groupby("env_step")[member].agg(["mean", "std", "count"]).reset_index()
+        agg = g.groupby("env_step")[member].agg(["mean", "min", "max", "count"]).reset_index()
         out[key] = agg.rename(columns={"count": "seeds"}).assign(finished=bool(g["finished"].all()))
     return out
 
