@@ -42,10 +42,10 @@ SEEDS = {"paper": (1, 2, 3), "smoke": (1, 2)}
 MPC_EVAL_SEEDS = {"paper": (12345, 12346, 12347), "smoke": (12345, 12346)}
 
 
-# Trainings of a sweep run two at a time, one core each (Hydra's joblib launcher): on this
-# 2-core machine two side by side made 0.40 iterations/s together against 0.29-0.31 for one
-# alone on both cores (the dash and uneven runs' training.csv, 2026-12-16: 4.96 and 5.06 s/it
-# side by side, 3.2-3.5 s/it alone).
+# Trainings of a sweep run two at a time, one core each (Hydra's joblib launcher). On this
+# 2-core machine, over neighbouring iterations of one run (results/speed/*_alone_vs_side_by_side
+# .json): velocity/flat 2.17 s/it alone on 2 workers vs 4.56 side by side, uneven 3.39 vs 5.82,
+# dash 3.62 vs 4.77; the paper's 20 trainings take 28 h side by side against 34 h one at a time.
 SIDE_BY_SIDE = ["hydra/launcher=joblib", "hydra.launcher.n_jobs=2", "env.num_workers=1", "train.torch_threads=1"]
 
 
