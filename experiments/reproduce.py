@@ -44,7 +44,7 @@ MPC_EVAL_SEEDS = {"paper": (12345, 12346, 12347), "smoke": (12345, 12346)}
 
 # Trainings of a sweep run two at a time, one core each (Hydra's joblib launcher). On this
 # 2-core machine, over neighbouring iterations of one run (results/speed/*_alone_vs_side_by_side
-# .json): velocity/flat 2.17 s/it alone on 2 workers vs 4.56 side by side, uneven 3.39 vs 5.82,
+# .json): velocity/flat 2.17 s/it alone on 2 workers vs 4.56 side by side, uneven 3.37 vs 5.82,
 # dash 3.62 vs 4.77; the paper's 20 trainings take 28 h side by side against 34 h one at a time.
 SIDE_BY_SIDE = ["hydra/launcher=joblib", "hydra.launcher.n_jobs=2", "env.num_workers=1", "train.torch_threads=1"]
 
