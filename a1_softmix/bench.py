@@ -1,13 +1,17 @@
 """Throughput benchmark: ``python -m a1_softmix.bench [hydra overrides]`` (``make bench``).
 
 Measured in one run, so the ratios compare like with like on the same machine state:
-  bare     the pool1 case's own PyBullet calls (torques, resets) replayed in one process
-           on fresh worlds with nothing else (a1_softmix/replay.py): the same trajectory
-           bit for bit (``bare_replay_max_q_diff`` 0), so pool_over_bare is the cost of
-           everything around the physics; ``bare_train_like`` replays the flat train-like
-           case the same way: the physics floor of a training (bare_physics_minutes_flat);
+  bare     the PyBullet calls (torques, resets) of the pool1 case's robots, recorded from one
+           process (which the pool equals bit for bit) and replayed on fresh worlds with
+           nothing else (a1_softmix/replay.py): the recorded trajectory again
+           (``bare_replay_max_q_diff`` 0), so pool_over_bare is the cost of everything around
+           the physics (stack, task, observations, base and contact reads, the pool);
+           ``bare_train_like_flat`` replays the flat train-like case the same way: the physics
+           floor of a training (bare_physics_minutes_flat), and ``train_like_pool2_over_bare``
+           is that case on 2 workers over its 1-process replay (2 at perfect scaling, no overhead);
   standing the earlier bare loop: Python PD holding the standing pose, for comparison with
-           bench.json files before the replay (standing robots are less physics work);
+           bench.json files before the replay (``moving_over_standing``: the small-action
+           replay over it);
   pool1/2  the full env (stack, task, observations) in 1 and 2 worker processes,
            on flat and on uneven ground, with small random actions U(-0.2, 0.2);
   ideal    pool1 again under actuator=ideal (the pre-motor-model physics): the cost of the
@@ -40,15 +44,13 @@ import psutil
 import torch
 from hydra import compose, initialize_config_dir
 
-from a1_softmix import cli, robot
+from a1_softmix import cli, replay, robot
 from a1_softmix.config import CONF_DIR, batch_spec, register_configs, validate
-from a1_softmix import replay
-from a1_softmix.envs.batch import buffer_spec
+from a1_softmix.envs.batch import buffer_spec, make_worlds
 from a1_softmix.envs.pool import RobotPool
 from a1_softmix.envs.vecenv import A1VecEnv
 from a1_softmix.sim.bullet import pb
 from a1_softmix.sim.actuator import Actuator
-from a1_softmix.sim.world import World
 
 # robots: one worker's share of a paper run (256 robots / 2 workers), so the fixed per-step
 # costs of the pool weigh as much as in training.
@@ -67,10 +69,7 @@ def compose_cfg(*overrides: str):
 def standing_loop(cfg, n: int, steps: int) -> float:
     """Robot substeps/s of read joints -> PD to the standing pose -> torque -> step."""
     spec = batch_spec(cfg, n, 0)
-    per = spec.sim.robots_per_world
-    motors = Actuator(spec.actuator)  # the same joint speed clamp and rotors as the env
-    worlds = [World(np.arange(a, min(a + per, n)), n, spec.sim, spec.terrain, motors.pybullet_clamp, motors.armature)
-              for a in range(0, n, per)]
+    worlds = [w for w, _ in make_worlds(spec, 0, n, Actuator(spec.actuator))]  # the env's clamp and rotors
     kp, kd = 55.0, 2.0
     try:
         t0 = time.perf_counter()
@@ -229,15 +228,13 @@ def main(argv: list[str]) -> dict:
     # Throughput cases, run ``repeats`` times in interleaved rounds: this VM's speed drifts by
     # up to 1.7x between minutes, so each ratio is taken within a round, and every figure
     # is the median over rounds (the spread of the ratios goes into ratio_spread).
-    recordings = {}  # the replayed cases' PyBullet calls, recorded once (untimed)
-    for name, sample in (("small", small_actions), ("train_like", train_like_actions)):
-        spec = batch_spec(flat, n, 0)
-        recordings[name] = replay.record(spec, bench_actions(spec, steps, sample))
-    motors = Actuator(batch_spec(flat, n, 0).actuator)
+    spec = batch_spec(flat, n, 0)
+    recordings = {name: replay.record(spec, bench_actions(spec, steps, sample))  # once, untimed
+                  for name, sample in (("small", small_actions), ("train_like", train_like_actions))}
     q_diff = []
 
     def bare(name):
-        rate, diff = replay.replay(recordings[name], motors.pybullet_clamp, motors.armature)
+        rate, diff = replay.replay(recordings[name])
         q_diff.append(diff)
         return rate
 

@@ -1,12 +1,13 @@
 """Record the PyBullet work of a robot batch and replay it bare: the benchmark's physics floor.
 
 A batch's physics is set by what it hands PyBullet: the torques of every substep and the
-resets of every robot. ``record`` runs a batch in process and keeps those calls (and the
-joint angles read after each substep); ``replay`` makes the same worlds again and issues
-the same calls with nothing else in between (no controller stack, task, observation or
-worker processes). The replay's trajectory is bit-identical to the batch's (the bench
-reports the largest difference, 0 when so), so its rate is the cost of the batch's own
-physics work, and the batch's rate over it is the cost of everything around the physics.
+resets of every robot. ``record`` runs a batch in one process and keeps those calls (and the
+joint angles read after each substep); ``replay`` builds the same worlds again and issues the
+same calls with nothing else in between: no controller stack, task, observation, base or
+contact reads, or worker processes. The replay reproduces the recorded joint trajectory
+(``replay`` returns the largest difference, 0 when bit-identical), and the pool is
+bit-identical to one process (tests/test_pool.py), so the replay's rate is that of the pool's
+own physics work and the pool's rate over it is the cost of everything around the physics.
 """
 
 from __future__ import annotations
@@ -16,18 +17,26 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from a1_softmix.envs.batch import BatchSpec, RobotBatch, allocate
+from a1_softmix.envs.batch import BatchSpec, RobotBatch, allocate, make_worlds
+from a1_softmix.sim.actuator import Actuator
 from a1_softmix.sim.world import World
 
 
 @dataclass
 class Recording:
-    """Per world, in call order: ("tau", (k, 12) [N·m]), ("reset", reset_robots args), and
-    ("q", (k, 12) [rad]) the joint angles read after each substep."""
+    """What one batch handed PyBullet, world by world.
+
+    start: per world, the reset_robots arguments of the batch's reset_all: idx (m,),
+        base_pos (m, 3) [m], base_quat (m, 4), q (m, 12) [rad].
+    calls: one list over all worlds in call order, (world index, kind, payload) with kind
+        "tau" (m, 12) [N·m] (applied, then one physics step: ``RobotBatch.step`` steps each
+        world right after setting its torques), "q" (m, 12) [rad] read after that step, or
+        "reset" (the arguments above, for the robots reset mid-run).
+    """
 
     spec: BatchSpec
-    start: list = field(default_factory=list)  # per world: reset_robots args of reset_all
-    calls: list = field(default_factory=list)  # (world index, kind, payload), in order
+    start: list = field(default_factory=list)
+    calls: list = field(default_factory=list)
     substeps: int = 0  # robot substeps recorded
 
 
@@ -40,7 +49,10 @@ def record(spec: BatchSpec, actions: np.ndarray) -> Recording:
         for k, (w, _) in enumerate(batch.worlds):
             _wrap(w, k, rec)
         batch.reset_all()
-        rec.start = [p for (k, kind, p) in rec.calls if kind == "reset"]
+        starts = {k: p for (k, kind, p) in rec.calls if kind == "reset"}
+        if sorted(starts) != list(range(len(batch.worlds))) or len(rec.calls) != len(starts):
+            raise RuntimeError("reset_all did not reset each world exactly once: cannot record a start")
+        rec.start = [starts[k] for k in range(len(batch.worlds))]
         rec.calls.clear()
         for a in actions:
             buf["action"][:] = a
@@ -59,8 +71,10 @@ def _wrap(w: World, k: int, rec: Recording) -> None:
         apply(tau)
 
     def reset_robots(idx, *args, **kw):
+        if kw:  # base velocities: the batch never sets them, and the replay would not either
+            raise NotImplementedError(f"recording reset_robots({', '.join(kw)}=...)")
         rec.calls.append((k, "reset", (np.array(idx), *[np.array(a) for a in args])))
-        reset(idx, *args, **kw)
+        reset(idx, *args)
 
     def read_joints(q, dq):
         read(q, dq)
@@ -69,21 +83,11 @@ def _wrap(w: World, k: int, rec: Recording) -> None:
     w.apply_torques, w.reset_robots, w.read_joints = apply_torques, reset_robots, read_joints
 
 
-def _worlds(spec: BatchSpec, clamp, armature) -> list[World]:
-    per = max(1, spec.sim.robots_per_world)
-    n = spec.num_total
-    return [World(np.arange(a, min(a + per, n)), n, spec.sim, spec.terrain, clamp, armature)
-            for a in range(0, n, per)]
-
-
-def replay(rec: Recording, clamp: float | None, armature: float = 0.0) -> tuple[float, float]:
-    """Issue the recorded calls on fresh worlds: (robot substeps/s, largest |q - recorded q| [rad]).
-
-    clamp, armature: the actuator's PyBullet joint speed clamp and rotor inertia, as the batch
-    built its worlds with (``Actuator.pybullet_clamp``, ``Actuator.armature``)."""
-    worlds = _worlds(rec.spec, clamp, armature)
+def replay(rec: Recording) -> tuple[float, float]:
+    """Issue the recorded calls on fresh worlds: (robot substeps/s, largest |q - recorded q| [rad])."""
+    worlds = [w for w, _ in make_worlds(rec.spec, 0, rec.spec.num_total, Actuator(rec.spec.actuator))]
     try:
-        for w, args in zip(worlds, rec.start):
+        for w, args in zip(worlds, rec.start, strict=True):
             w.reset_robots(*args)
         qs = [np.zeros((w.n, 12)) for w in worlds]
         dqs = [np.zeros((w.n, 12)) for w in worlds]
@@ -97,7 +101,7 @@ def replay(rec: Recording, clamp: float | None, armature: float = 0.0) -> tuple[
                 w.read_joints(qs[k], dqs[k])
             elif kind == "reset":
                 w.reset_robots(*p)
-            else:  # the check costs a subtraction per substep, inside the timing as a read would
+            else:  # the check (well under 1% of the replay) stays inside the timing
                 worst = max(worst, float(np.abs(qs[k] - p).max()))
         wall = time.perf_counter() - t0
     finally:

@@ -1,7 +1,8 @@
 """The whole paper pipeline: ``python -m experiments.reproduce scale=paper|smoke``.
 
-Stages run one after another, each as its own process using every core (Hydra's basic
-launcher runs a sweep's jobs in sequence). Every stage can be interrupted and started
+Stages run one after another, each as its own process: the Table III/IV training sweeps two
+trainings at a time, one worker each (Hydra's joblib launcher, ``SIDE_BY_SIDE``), every other
+stage one job at a time on every core. Every stage can be interrupted and started
 again: trainings resume from their last checkpoint and skip when finished; evaluations
 skip when their metrics.json is newer than the policy. Paper scale writes results/;
 smoke scale writes scratch/smoke/results and never touches results/.
@@ -44,8 +45,9 @@ MPC_EVAL_SEEDS = {"paper": (12345, 12346, 12347), "smoke": (12345, 12346)}
 
 # Trainings of a sweep run two at a time, one core each (Hydra's joblib launcher). On this
 # 2-core machine, over neighbouring iterations of one run (results/speed/*_alone_vs_side_by_side
-# .json): velocity/flat 2.17 s/it alone on 2 workers vs 4.56 side by side, uneven 3.37 vs 5.82,
-# dash 3.62 vs 4.77; the paper's 20 trainings take 28 h side by side against 34 h one at a time.
+# .json): velocity/flat 2.17 s/it alone on 2 workers vs 4.46 side by side, uneven 3.37 vs 5.70,
+# dash 3.62 vs 4.77: these 18 trainings two at a time and the other two alone take 28 h, all
+# 20 one at a time 34 h.
 SIDE_BY_SIDE = ["hydra/launcher=joblib", "hydra.launcher.n_jobs=2", "env.num_workers=1", "train.torch_threads=1"]
 
 
@@ -59,7 +61,7 @@ def stages(scale: str, out: Path) -> list[Stage]:
         Stage("train joint-PD baseline (velocity, flat, seed 1)",
               ["-m", "a1_softmix.train", "+task=velocity", "controller=joint_pd", s], 1.0),
         Stage(f"train Table III policies (velocity x flat,uneven x proposed,hybrid x {n} seeds)",
-              [*train, "+experiment=table3", seeds, s], 4.0 * n),  # uneven ~1.1x flat per iteration (results/speed)
+              [*train, "+experiment=table3", seeds, s], 4.0 * n),  # uneven 1.04-1.28x flat per iteration (results/speed)
         Stage(f"train Table IV policies (dash x flat x proposed,hybrid x {n} seeds)",
               [*train, "+experiment=table4", seeds, s], 2.0 * n),
         Stage("train the dash position-only mix (seed 1)",

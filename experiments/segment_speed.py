@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import shlex
 import sys
 from pathlib import Path
 
@@ -25,9 +26,13 @@ from experiments.side_by_side_speed import iteration_times
 
 def segment_s_per_it(t: np.ndarray, lo: int, hi: int, gap: float = 120.0) -> tuple[float, int]:
     """(s per iteration, iterations counted) over logged iterations lo..hi of t ((k, 2) [wall s,
-    iteration], sorted), counting only steps from one logged iteration to the next that take
-    at most ``gap`` seconds."""
+    iteration], sorted by wall time), counting only steps from one logged iteration to the next
+    that take at most ``gap`` seconds. An iteration logged twice (a run killed and resumed from
+    an earlier checkpoint redoes iterations) counts once: its last log, and the steps of the
+    abandoned logs are left out."""
     seg = t[(t[:, 1] >= lo) & (t[:, 1] <= hi)]
+    _, last = np.unique(seg[::-1, 1], return_index=True)  # the last log of each iteration
+    seg = seg[np.sort(len(seg) - 1 - last)]
     dt, dit = np.diff(seg[:, 0]), np.diff(seg[:, 1])
     keep = (dt <= gap) & (dit > 0)
     n = int(dit[keep].sum())
@@ -60,7 +65,7 @@ def main() -> None:
         s, n = segment_s_per_it(t, lo, hi, a.gap)
         res["segments"].append({"label": a.label[i] if a.label else text, "iterations": [lo, hi],
                                 "iterations_timed": n, "s_per_it": round(s, 3)})
-    res["command"] = "python -m experiments.segment_speed " + " ".join(sys.argv[1:])
+    res["command"] = "python -m experiments.segment_speed " + shlex.join(sys.argv[1:])
     res["commit"] = cli.git_commit()
     text = json.dumps(res, indent=2)
     print(text)

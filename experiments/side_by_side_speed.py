@@ -15,6 +15,7 @@ from __future__ import annotations
 import argparse
 import glob
 import json
+import shlex
 import sys
 from pathlib import Path
 
@@ -90,7 +91,7 @@ def main() -> None:
     ap.add_argument("--out", type=Path, default=None, help="also write the result as JSON here")
     a = ap.parse_args()
     res = side_by_side(a.run_a, a.run_b, a.gap)
-    res["command"] = "python -m experiments.side_by_side_speed " + " ".join(sys.argv[1:])
+    res["command"] = "python -m experiments.side_by_side_speed " + shlex.join(sys.argv[1:])
     res["commit"] = cli.git_commit()
     text = json.dumps(res, indent=2)
     print(text)

@@ -164,7 +164,7 @@ def test_build_writes_tables_figures_readme(runs, tmp_path):
     assert "1.000 ± 0.000 -> 0.600 m/s" in readme  # two seeds of vx 1.0 with, one without
 
 
-def test_readme_is_one_page_and_the_run_lists_go_to_runs_md(runs, tmp_path):
+def test_readme_keeps_setup_tables_figures_claims_and_the_run_lists_go_to_runs_md(runs, tmp_path):
     out = tmp_path / "results"
     R.build(runs, out)
     readme, runs_md = (out / "README.md").read_text(), (out / "runs.md").read_text()
@@ -300,10 +300,10 @@ def test_contact_load_finds_the_plane_under_the_field_and_none_once_it_is_lowere
 
 def test_weight_curve_over_seeds_is_their_mean_with_a_min_to_max_band(tmp_path):
     root = tmp_path / "runs"
-    for seed, w_pos in ((1, 0.2), (2, 0.5), (3, 0.8)):
+    for seed, w_pos in ((1, 0.1), (2, 0.2), (3, 0.9)):  # mean ± sd would not be min-max
         _write_training(root / "velocity_flat_proposed" / f"seed{seed}", w_pos, 0.3, seed=seed)
     c = R.weight_curves(R.load_weights(root), R.W_POS)[("velocity", "flat", "proposed")]
     assert (c["seeds"] == 3).all()
-    np.testing.assert_allclose(c["mean"], 0.5)
-    np.testing.assert_allclose(c["min"], 0.2)
-    np.testing.assert_allclose(c["max"], 0.8)
+    np.testing.assert_allclose(c["mean"], 0.4)
+    np.testing.assert_allclose(c["min"], 0.1)
+    np.testing.assert_allclose(c["max"], 0.9)

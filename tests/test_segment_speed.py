@@ -22,3 +22,11 @@ def test_a_range_without_timed_iterations_and_a_bad_range_are_refused():
     with pytest.raises(SystemExit, match="LO-HI"):
         parse_range("9-5")
     assert parse_range("1000-1064") == (1000, 1064)
+
+
+def test_iterations_redone_after_a_resume_from_an_earlier_checkpoint_count_once():
+    # 0-3 at 2 s, killed; resumed from iteration 1 after 300 s, redoing 2-3 at 5 s, then 4 at 5 s
+    t = np.array([[0, 0], [2, 1], [4, 2], [6, 3], [306, 2], [311, 3], [316, 4]], float)
+    s, n = segment_s_per_it(t, 0, 4)
+    # kept: 0 (0 s), 1 (2 s), 2 (306 s), 3 (311 s), 4 (316 s): steps 2, 304 (a gap), 5, 5
+    assert n == 3 and s == pytest.approx(12 / 3)

@@ -71,6 +71,15 @@ def buffer_spec(spec: BatchSpec) -> dict[str, tuple[tuple, np.dtype]]:
     }
 
 
+def make_worlds(spec: BatchSpec, lo: int, hi: int, actuator: Actuator) -> list[tuple[World, slice]]:
+    """Robots lo:hi in worlds of ``sim.robots_per_world``, each with its slice of lo:hi; the
+    actuator sets PyBullet's joint speed clamp and the rotor inertia."""
+    ids, per = np.arange(lo, hi), max(1, spec.sim.robots_per_world)
+    return [(World(ids[a : a + per], spec.num_total, spec.sim, spec.terrain, actuator.pybullet_clamp,
+                   actuator.armature), slice(a, min(a + per, hi - lo)))
+            for a in range(0, hi - lo, per)]
+
+
 def allocate(spec: BatchSpec) -> dict[str, np.ndarray]:
     return {k: np.zeros(shape, dtype) for k, (shape, dtype) in buffer_spec(spec).items()}
 
@@ -86,14 +95,8 @@ class RobotBatch:
         self.policy_dt = sim.dt * sim.decimation
         self.max_len = int(round(spec.task.episode_s / self.policy_dt))
         ids = np.arange(lo, hi)
-        per = max(1, sim.robots_per_world)
         self.actuator = Actuator(spec.actuator)
-        self.worlds = [
-            (World(ids[a : a + per], spec.num_total, sim, spec.terrain, self.actuator.pybullet_clamp,
-                   self.actuator.armature),
-             slice(a, min(a + per, self.n)))
-            for a in range(0, self.n, per)
-        ]
+        self.worlds = make_worlds(spec, lo, hi, self.actuator)
         self.spawn = np.concatenate([w.spawn for w, _ in self.worlds])
         self.stack = ControllerStack(spec.controller, self.n, sim.dt, spec.ablation, self.actuator.effort_limit)
         self.task = Task(spec.task)

@@ -9,7 +9,7 @@ import pandas as pd
 
 from . import claims as C
 from . import figures as F
-from .readme import write_readme
+from .readme import write_readme, write_runs_md
 from .runs import load_all_traces, load_metrics, load_summaries, load_traces, load_training, load_weights
 from .tables import make_table3, make_table4, seeds3, seeds4, table3_markdown, table4_markdown, write_table
 from .weights import final_weights
@@ -54,8 +54,9 @@ def build(runs_root: Path, out: Path, legacy_root: Path | None = None) -> dict:
         (4, C.CLAIM_TITLES[3], v4, txt4),
         (5, C.CLAIM_TITLES[4], *C.claim_no_torque(metrics)),
     ]
-    write_readme(out, runs_root, summaries, metrics, t3, t4, fw, figures, claims)
-    print(f"wrote {out / 'table3.csv'}, {out / 'table4.csv'}, {out / 'README.md'}")
+    write_runs_md(out, runs_root, summaries, metrics, fw)
+    write_readme(out, runs_root, summaries, metrics, t3, t4, figures, claims)
+    print(f"wrote {out / 'table3.csv'}, {out / 'table4.csv'}, {out / 'README.md'}, {out / 'runs.md'}")
     for num, title, verdict, _ in claims:
         print(f"claim ({num}) {title}: {verdict}")
     return {"table3": t3, "table4": t4, "figures": figures, "claims": claims, "contact": stats4}

@@ -135,6 +135,7 @@ def _status_notes(out: Path) -> list[str]:
 
 
 def _short(commit: str) -> str:
+    """The page quotes short hashes; runs.md, the provenance, keeps them whole."""
     return commit[:7] + ("-dirty" if commit.endswith("-dirty") else "")
 
 
@@ -156,7 +157,7 @@ def write_runs_md(out: Path, runs_root: Path, summaries, metrics, fw) -> str:
     return text
 
 
-def write_readme(out: Path, runs_root: Path, summaries, metrics, t3, t4, fw, figures: dict, claims) -> str:
+def write_readme(out: Path, runs_root: Path, summaries, metrics, t3, t4, figures: dict, claims) -> str:
     scales = sorted({str(s) for s in summaries.get("scale", pd.Series(dtype=str)).dropna()})
     seeds = sorted({int(s) for s in pd.concat([summaries.get("seed", pd.Series(dtype=int)),
                                                 metrics.get("seed", pd.Series(dtype=int))]).dropna()})
@@ -165,7 +166,6 @@ def write_readme(out: Path, runs_root: Path, summaries, metrics, t3, t4, fw, fig
     run_cpus = sorted({int(c) for c in summaries.get("cpu_count", pd.Series(dtype=float)).dropna()})
     wall_key = "wall_s_total" if "wall_s_total" in summaries else "wall_s_this_session"
     wall = pd.to_numeric(summaries.get(wall_key, pd.Series(dtype=float)), errors="coerce").dropna()
-    write_runs_md(out, runs_root, summaries, metrics, fw)
     lines = [
         "# Results",
         "",

@@ -34,10 +34,11 @@ NAMES = {"return": "return", "fall_rate": "fall rate", "real_speed": "real speed
          "vx_rmse": "vx RMSE [m/s]", "mean_vx": "mean vx [m/s]"}
 CI_NOTE = ("ours: mean ± half-width of the 95% interval over seeds (Student t over the seed means,"
            " t_{0.975,n-1}·s/√n; the MPC's seeds are its evaluation seeds); one seed: its value, no interval."
-           " Ratios are of the seed means. real speed: straight-line world-frame distance from the start"
-           " over time, from the sanity figures (— where the metrics.json predates them): the exploit"
-           " check, which no contact artefact can inflate; velocity commands turn the robot, so there"
-           " it is below the mean vx.")
+           " Ratios are of the seed means. real speed: the trunk's straight-line world-frame distance"
+           " from 1 s into the episode over the time since, from the sanity figures (— where the"
+           " metrics.json predates them): ground actually covered, not a velocity reading, checked"
+           " against the 4 m/s bound; velocity commands turn the robot, so there it is below the"
+           " mean vx.")
 
 
 def metric(metrics: pd.DataFrame, task: str, terrain: str, controller: str, key: str,
