@@ -235,7 +235,8 @@ def test_unfinished_run_is_drawn_but_kept_out_of_final_weights_and_claims(runs):
     (unfinished / "summary.json").unlink()  # training still running
     weights = R.load_weights(runs)
     curves = R.weight_curves(weights, R.W_POS)
-    assert not curves[("dash", "flat", "hybrid")]["finished"].iloc[0]
+    assert not curves[("dash", "flat", "hybrid", 1)]["finished"].iloc[0]
+    assert ("dash", "flat", "hybrid") not in curves
     assert curves[("velocity", "flat", "proposed")]["finished"].iloc[0]
     fw = R.final_weights(weights)
     assert not ((fw.task == "dash") & (fw.controller == "hybrid")).any()
@@ -307,3 +308,16 @@ def test_weight_curve_over_seeds_is_their_mean_with_a_min_to_max_band(tmp_path):
     np.testing.assert_allclose(c["mean"], 0.4)
     np.testing.assert_allclose(c["min"], 0.1)
     np.testing.assert_allclose(c["max"], 0.9)
+
+
+def test_a_seed_still_training_gets_its_own_curve_beside_its_cells_finished_seeds(tmp_path):
+    root = tmp_path / "runs"
+    _write_training(root / "velocity_flat_proposed" / "seed1", 0.2, 0.3, seed=1)
+    _write_training(root / "velocity_flat_proposed" / "seed2", 0.6, 0.3, seed=2)
+    (root / "velocity_flat_proposed" / "seed2" / "summary.json").unlink()  # seed 2 still training
+    curves = R.weight_curves(R.load_weights(root), R.W_POS)
+    done, partial = curves[("velocity", "flat", "proposed")], curves[("velocity", "flat", "proposed", 2)]
+    assert (done["seeds"] == 1).all() and done["finished"].all()
+    np.testing.assert_allclose(done["mean"], 0.2)  # seed 2 does not enter the finished mean
+    assert not partial["finished"].iloc[0]
+    np.testing.assert_allclose(partial["mean"], 0.6)

@@ -39,9 +39,9 @@ def _plot_curves(curves: dict, ylabel: str, title: str, path: Path) -> bool:
     fig, ax = plt.subplots(figsize=FIGSIZE)
     for key, c in curves.items():
         n = int(c["seeds"].max())
-        progress = "" if c["finished"].iloc[0] else f" (in progress: {int(c['env_step'].max())} steps)"
+        progress = "" if c["finished"].iloc[0] else f" seed {key[3]} (in progress: {int(c['env_step'].max())} steps)"
         line, = ax.plot(c["env_step"], c["mean"], lw=1.4, ls="-" if not progress else "--",
-                        label=run_label(*key) + (f" ({n} seeds: mean, min-max band)" if n > 1 else "") + progress)
+                        label=run_label(*key[:3]) + (f" ({n} seeds: mean, min-max band)" if n > 1 else "") + progress)
         if n > 1:
             ax.fill_between(c["env_step"], c["min"], c["max"], color=line.get_color(), alpha=0.2)
     ax.set_xlabel("training env steps per robot (policy steps of 0.02 s)")
@@ -59,7 +59,7 @@ def plot_w_pos(weights: pd.DataFrame, path: Path) -> bool:
 
 def plot_w_tau(weights: pd.DataFrame, path: Path) -> bool:
     """Fig. 4: w_tau (direct torque vs PD torque weight) over training, proposed policies."""
-    curves = {k: v for k, v in weight_curves(weights, W_TAU).items() if k[2] == "proposed"}
+    curves = {k: v for k, v in weight_curves(weights, W_TAU).items() if k[2] == "proposed"}  # k[3]: a seed in progress
     return _plot_curves(curves, "w_tau [-] (direct torque vs PD torque)",
                         "Fig. 4: torque / position weight during training (mean over robots)", path)
 

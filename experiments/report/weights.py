@@ -9,8 +9,13 @@ W_POS, W_TAU = "joint_position", "torque"
 
 
 def weight_curves(weights: pd.DataFrame, member: str) -> dict[tuple, pd.DataFrame]:
-    """(task, terrain, controller) -> DataFrame(env_step, mean, min, max, seeds) of one weight over
-    seeds (figs. 3-4 draw the mean and the min-max band)."""
+    """One weight over training: DataFrame(env_step, mean, min, max, seeds, finished) per curve.
+
+    Finished seeds of a cell share one curve, keyed (task, terrain, controller): their mean and
+    min-max band (figs. 3-4). A seed still training has its own, keyed (task, terrain,
+    controller, seed), so a partial run neither shortens a cell's band nor shifts its mean
+    where it stops.
+    """
     out = {}
     if weights.empty or member not in weights:
         return out
@@ -18,7 +23,10 @@ def weight_curves(weights: pd.DataFrame, member: str) -> dict[tuple, pd.DataFram
     # dropped such rows on resume) counts once: the last one, from the redone iteration.
     w = weights.dropna(subset=[member]).drop_duplicates(
         ["task", "terrain", "controller", "seed", "env_step"], keep="last")
-    for key, g in w.groupby(["task", "terrain", "controller"], sort=True):
+    cell = ["task", "terrain", "controller"]
+    parts = [(tuple(k), g) for k, g in w[w["finished"]].groupby(cell, sort=True)]
+    parts += [(tuple(k), g) for k, g in w[~w["finished"]].groupby([*cell, "seed"], sort=True)]
+    for key, g in sorted(parts, key=lambda kg: tuple(str(x) for x in kg[0])):
         agg = g.groupby("env_step")[member].agg(["mean", "min", "max", "count"]).reset_index()
         out[key] = agg.rename(columns={"count": "seeds"}).assign(finished=bool(g["finished"].all()))
     return out
