@@ -1,0 +1,72 @@
+"""Keep every unfinished training resumable across sessions: its last checkpoint into results/.
+
+    python -m experiments.stash [--runs runs/paper] [--out results/in_progress]
+
+A run directory with checkpoints (``model_<it>.pt``) and no summary.json is still training.
+Its last checkpoint, its resolved config (``.hydra/config.yaml`` as ``config.yaml``),
+``training.csv`` and ``weights.csv`` are copied to ``<out>/<run>/seed<N>/``, replacing what an
+earlier stash left there; the stash of a run that has since finished is removed (its files
+are collected into results/runs/ by ``make reproduce``). Safe to run while the trainings run:
+a checkpoint written in the last ``SETTLE_S`` seconds may still be half on disk (torch.save
+writes it in place), so the one before it is taken.
+To resume: results/in_progress/README.md.
+"""
+
+from __future__ import annotations
+
+import argparse
+import re
+import shutil
+import time
+from pathlib import Path
+
+SETTLE_S = 10.0
+
+
+def last_checkpoint(run: Path, settle_s: float = SETTLE_S) -> Path | None:
+    """The model_<it>.pt with the highest iteration in ``run`` not written in the last
+    ``settle_s`` seconds, or None."""
+    now = time.time()
+    found = [(int(m.group(1)), p) for p in run.glob("model_*.pt")
+             if (m := re.fullmatch(r"model_(\d+)\.pt", p.name)) and now - p.stat().st_mtime >= settle_s]
+    return max(found)[1] if found else None
+
+
+def stash(runs: Path, out: Path) -> list[str]:
+    """Copy each unfinished run's resumable state under out/; returns one line per run touched."""
+    done = []
+    for run in sorted(runs.glob("*/seed*")):
+        dst = out / run.parent.name / run.name
+        ckpt = last_checkpoint(run)
+        if (run / "summary.json").exists():
+            if dst.exists():
+                shutil.rmtree(dst)
+                done.append(f"{run.parent.name}/{run.name}: finished, stash removed")
+            continue
+        if ckpt is None:
+            continue
+        if dst.exists():
+            shutil.rmtree(dst)
+        dst.mkdir(parents=True)
+        shutil.copy2(ckpt, dst / ckpt.name)
+        for src, name in ((run / ".hydra" / "config.yaml", "config.yaml"), (run / "training.csv", "training.csv"),
+                          (run / "weights.csv", "weights.csv")):
+            if src.exists():
+                shutil.copy2(src, dst / name)
+        done.append(f"{run.parent.name}/{run.name}: {ckpt.name}")
+    return done
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--runs", type=Path, default=Path("runs/paper"))
+    ap.add_argument("--out", type=Path, default=Path("results/in_progress"))
+    a = ap.parse_args()
+    if not a.runs.is_dir():
+        raise SystemExit(f"--runs {a.runs}: no such directory")
+    for line in stash(a.runs, a.out) or ["nothing in progress"]:
+        print(line)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,47 @@
+"""experiments.stash: an unfinished run's last checkpoint is kept; a finished run's stash goes."""
+
+import os
+import time
+
+from experiments.stash import last_checkpoint, stash
+
+
+def _run(root, name, iters, finished=False):
+    run = root / name / "seed1"
+    (run / ".hydra").mkdir(parents=True)
+    old = time.time() - 60
+    for it in iters:
+        (run / f"model_{it}.pt").write_bytes(b"ckpt%d" % it)
+        os.utime(run / f"model_{it}.pt", (old, old))
+    (run / ".hydra" / "config.yaml").write_text("seed: 1\n")
+    (run / "training.csv").write_text("iteration\n0\n")
+    if finished:
+        (run / "summary.json").write_text("{}")
+    return run
+
+
+def test_the_last_checkpoint_is_the_highest_iteration_not_the_longest_name(tmp_path):
+    run = _run(tmp_path, "velocity_flat_hybrid", [50, 100, 1000, 999])
+    (run / "model_best.pt").write_bytes(b"")  # not an iteration
+    assert last_checkpoint(run).name == "model_1000.pt"
+
+
+def test_a_checkpoint_still_being_written_is_passed_over_for_the_one_before(tmp_path):
+    run = _run(tmp_path, "velocity_flat_hybrid", [50, 100])
+    (run / "model_150.pt").write_bytes(b"half")  # just now
+    assert last_checkpoint(run).name == "model_100.pt"
+
+
+def test_stash_copies_unfinished_runs_and_removes_the_stash_of_finished_ones(tmp_path):
+    runs, out = tmp_path / "runs", tmp_path / "in_progress"
+    _run(runs, "velocity_uneven_hybrid", [800, 850])
+    _run(runs, "velocity_flat_hybrid", [1999], finished=True)
+    (out / "velocity_flat_hybrid" / "seed1").mkdir(parents=True)  # an earlier stash
+    (out / "velocity_uneven_hybrid" / "seed1").mkdir(parents=True)
+    (out / "velocity_uneven_hybrid" / "seed1" / "model_459.pt").write_bytes(b"old")
+    lines = stash(runs, out)
+    kept = out / "velocity_uneven_hybrid" / "seed1"
+    assert sorted(p.name for p in kept.iterdir()) == ["config.yaml", "model_850.pt", "training.csv"]
+    assert (kept / "model_850.pt").read_bytes() == b"ckpt850"
+    assert not (out / "velocity_flat_hybrid" / "seed1").exists()
+    assert lines == ["velocity_flat_hybrid/seed1: finished, stash removed", "velocity_uneven_hybrid/seed1: model_850.pt"]
