@@ -161,16 +161,14 @@ class World:
             dq[i] = [s[1] for s in js]
 
     def read_base(self, state: RobotState, sl: slice) -> None:
-        """Fill the base pose and world-frame velocities of state[sl]."""
+        """Fill the base pose and world-frame velocities of state[sl] (one row per body)."""
         c = self.client
-        for k, b in enumerate(self.bodies):
-            pos, quat = pb.getBasePositionAndOrientation(b, physicsClientId=c)
-            lin, ang = pb.getBaseVelocity(b, physicsClientId=c)
-            i = sl.start + k
-            state.base_pos[i] = pos
-            state.base_quat[i] = quat
-            state.base_lin_vel[i] = lin
-            state.base_ang_vel[i] = ang
+        poses = [pb.getBasePositionAndOrientation(b, physicsClientId=c) for b in self.bodies]
+        vels = [pb.getBaseVelocity(b, physicsClientId=c) for b in self.bodies]
+        state.base_pos[sl] = [p for p, _ in poses]
+        state.base_quat[sl] = [q for _, q in poses]
+        state.base_lin_vel[sl] = [v for v, _ in vels]
+        state.base_ang_vel[sl] = [w for _, w in vels]
 
     def read_contacts(self, foot_force: np.ndarray, trunk_contact: np.ndarray) -> None:
         """Fill foot_force (n, 4, 3) [N, world axes] and trunk_contact (n,) bool in place."""
@@ -178,6 +176,7 @@ class World:
         foot_force[:] = 0.0
         trunk_contact[:] = False
         for i, b in enumerate(self.bodies):
+            toes = {}  # toe slot -> [fx, fy, fz]: plain floats, summed in numpy's order
             for cp in pb.getContactPoints(bodyA=b, physicsClientId=c):
                 link = cp[3]
                 if link == -1:
@@ -187,11 +186,12 @@ class World:
                 if s is None:
                     continue
                 # Force on the robot: normal (on B, pointing to A) plus both frictions.
-                foot_force[i, s] += (
-                    cp[9] * np.asarray(cp[7])
-                    + cp[10] * np.asarray(cp[11])
-                    + cp[12] * np.asarray(cp[13])
-                )
+                fn, n, f1, d1, f2, d2 = cp[9], cp[7], cp[10], cp[11], cp[12], cp[13]
+                acc = toes.setdefault(s, [0.0, 0.0, 0.0])
+                for k in range(3):
+                    acc[k] += fn * n[k] + f1 * d1[k] + f2 * d2[k]
+            for s, acc in toes.items():
+                foot_force[i, s] = acc
 
     def read_sanity(self, rows: np.ndarray) -> None:
         """Fill the per-step columns of ``sanity.FIELDS`` (rows: (n, F)) that the world knows.
