@@ -104,3 +104,19 @@ def write_with_setup(path: Path, out: dict, module: str, argv: list[str] | None,
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text(json.dumps({**out, "setup": record}, indent=1) + "\n")
 
+
+
+def write_result(res: dict, module: str, out: Path | None) -> dict:
+    """Stamp ``res`` with the command that made it (``python -m module`` + this process's
+    arguments, shell-quoted) and the commit; print it as JSON and also write it to ``out``."""
+    import json
+    import shlex
+
+    res["command"] = f"python -m {module} " + shlex.join(sys.argv[1:])
+    res["commit"] = git_commit()
+    text = json.dumps(res, indent=2)
+    print(text)
+    if out:
+        out.parent.mkdir(parents=True, exist_ok=True)
+        out.write_text(text + "\n")
+    return res

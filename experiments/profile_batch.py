@@ -14,10 +14,7 @@ from __future__ import annotations
 
 import argparse
 import cProfile
-import json
 import pstats
-import shlex
-import sys
 import time
 from pathlib import Path
 
@@ -68,13 +65,7 @@ def main() -> None:
     ap.add_argument("--out", type=Path, default=None)
     a = ap.parse_args()
     res = profile(a.terrain, a.robots, a.steps)
-    res["command"] = "python -m experiments.profile_batch " + shlex.join(sys.argv[1:])
-    res["commit"] = cli.git_commit()
-    text = json.dumps(res, indent=2)
-    print(text)
-    if a.out:
-        a.out.parent.mkdir(parents=True, exist_ok=True)
-        a.out.write_text(text + "\n")
+    cli.write_result(res, "experiments.profile_batch", a.out)
 
 
 if __name__ == "__main__":

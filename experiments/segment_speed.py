@@ -13,9 +13,6 @@ seconds (the run was stopped and resumed) is left out.
 from __future__ import annotations
 
 import argparse
-import json
-import shlex
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -65,13 +62,7 @@ def main() -> None:
         s, n = segment_s_per_it(t, lo, hi, a.gap)
         res["segments"].append({"label": a.label[i] if a.label else text, "iterations": [lo, hi],
                                 "iterations_timed": n, "s_per_it": round(s, 3)})
-    res["command"] = "python -m experiments.segment_speed " + shlex.join(sys.argv[1:])
-    res["commit"] = cli.git_commit()
-    text = json.dumps(res, indent=2)
-    print(text)
-    if a.out:
-        a.out.parent.mkdir(parents=True, exist_ok=True)
-        a.out.write_text(text + "\n")
+    cli.write_result(res, "experiments.segment_speed", a.out)
 
 
 if __name__ == "__main__":

@@ -14,9 +14,6 @@ from __future__ import annotations
 
 import argparse
 import glob
-import json
-import shlex
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -91,13 +88,7 @@ def main() -> None:
     ap.add_argument("--out", type=Path, default=None, help="also write the result as JSON here")
     a = ap.parse_args()
     res = side_by_side(a.run_a, a.run_b, a.gap)
-    res["command"] = "python -m experiments.side_by_side_speed " + shlex.join(sys.argv[1:])
-    res["commit"] = cli.git_commit()
-    text = json.dumps(res, indent=2)
-    print(text)
-    if a.out:
-        a.out.parent.mkdir(parents=True, exist_ok=True)
-        a.out.write_text(text + "\n")
+    cli.write_result(res, "experiments.side_by_side_speed", a.out)
     if min(res["a_iterations_side_by_side"], res["b_iterations_side_by_side"]) < a.min_iterations:
         raise SystemExit(f"fewer than {a.min_iterations} iterations side by side: not a measurement")
 
