@@ -1,6 +1,7 @@
 # a1_softmix. `make reproduce` runs the main job, `make test` the tests; each sets up .venv itself.
 PY     := .venv/bin/python
-SCALE  ?= paper
+# `make reproduce SCALE=smoke` (scale=smoke too)
+SCALE  ?= $(or $(scale),paper)
 STAMP  := .venv/.installed
 
 .PHONY: install test test-slow bench reproduce clean

@@ -47,14 +47,19 @@ def die(msg: str, code: int = 2) -> None:
     sys.exit(code)
 
 
+def check_argv(argv: list[str]) -> None:
+    """The checks of the command line that run before Hydra composes anything."""
+    check_group_overrides(argv)
+    check_task_override(argv)
+
+
 def entry(main):
     """Wrap a Hydra main: check argv first; turn ConfigError into one line and exit 2."""
 
     @functools.wraps(main)
     def wrapper():
         try:
-            check_group_overrides(sys.argv[1:])
-            check_task_override(sys.argv[1:])
+            check_argv(sys.argv[1:])
         except ConfigError as e:
             die(str(e))
         main()

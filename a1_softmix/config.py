@@ -89,6 +89,11 @@ def group_options(group: str) -> list[str]:
     return sorted(p.stem for p in (CONF_DIR / group).glob("*.yaml"))
 
 
+def controller_trainable(name: str) -> bool:
+    """conf/controller/<name>.yaml's ``trainable`` (false: evaluated only, like the MPC)."""
+    return bool(OmegaConf.load(CONF_DIR / "controller" / f"{name}.yaml").get("trainable", True))
+
+
 def check_task_given(cfg) -> None:
     if OmegaConf.is_missing(cfg, "task"):
         opts = " or ".join(f"+task={t}" for t in group_options("task"))
@@ -106,8 +111,9 @@ def validate(cfg, num_envs: int | None = None) -> None:
     n = cfg.env.num_envs if num_envs is None else num_envs
     _positive("env.num_envs" if num_envs is None else "eval.num_envs", n)
     _positive("env.num_workers", cfg.env.num_workers, 0)
-    if cfg.env.num_workers > n:
-        raise ConfigError(f"env.num_workers={cfg.env.num_workers}: must be <= num_envs ({n})")
+    if num_envs is None and cfg.env.num_workers > n:
+        raise ConfigError(f"env.num_workers={cfg.env.num_workers}: must be <= env.num_envs ({n})")
+    _positive("eval.num_workers", cfg.eval.num_workers, 0)  # evaluations use min(it, eval.num_envs)
     sim = cfg.env.sim
     if not sim.dt > 0:
         raise ConfigError(f"env.sim.dt={sim.dt}: must be > 0 [s]")

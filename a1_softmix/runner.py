@@ -4,6 +4,7 @@ checkpoints found by iteration, and a weights CSV (the data of the paper's figs.
 from __future__ import annotations
 
 import contextlib
+import copy
 import csv
 import inspect
 import io
@@ -13,9 +14,10 @@ import signal
 import statistics
 import sys
 import time
+from pathlib import Path
+from typing import Callable
 
 import torch
-from pathlib import Path
 
 from rsl_rl.runners import OnPolicyRunner
 from rsl_rl.utils.logger import Logger
@@ -35,6 +37,7 @@ class _ProgressLogger(Logger):
     times: list[tuple[float, float]]  # (collect_s, learn_s) of each iteration of this session
 
     csv: "TrainingCSV | None" = None
+    after_iteration: "Callable[[int], None] | None" = None  # called once an iteration is logged
 
     def log(self, it, *args, **kwargs):  # noqa: D401 - same signature as Logger.log
         a = inspect.signature(Logger.log).bind(self, it, *args, **kwargs).arguments
@@ -50,6 +53,8 @@ class _ProgressLogger(Logger):
                 postfix["ep_len"] = f"{statistics.mean(self.lenbuffer):.0f}"
             self.bar.set_postfix(postfix, refresh=False)
             self.bar.update(1)
+        if self.after_iteration is not None:
+            self.after_iteration(it)
 
 
 class Runner(OnPolicyRunner):
@@ -80,6 +85,14 @@ class Runner(OnPolicyRunner):
                 torch.set_num_threads(1)
 
         self.alg.update = update_with_threads
+        # The state after the last iteration this session finished, for an interrupt: the live
+        # networks may be halfway through the next update, and current_learning_iteration names
+        # the resumed iteration before that iteration has run.
+        self.last_done: tuple[int, dict] | None = None
+        self.logger.after_iteration = self._keep_last_done
+
+    def _keep_last_done(self, it: int) -> None:
+        self.last_done = (it, copy.deepcopy(self.alg.save()))  # ~2 MB of tensors: about 1 ms
 
     @property
     def wall_s_total(self) -> float:
@@ -121,8 +134,21 @@ class Runner(OnPolicyRunner):
         The temp name does not match ``model_<it>.pt``. The logger (an upload, for wandb)
         sees only the final path.
         """
-        saved = self.alg.save()
-        saved["iter"] = self.current_learning_iteration
+        self._write(path, self.alg.save(), self.current_learning_iteration, infos)
+
+    def save_last_done(self, run_dir: Path) -> Path | None:
+        """On an interrupt: write the state after the last iteration this session finished as
+        ``model_<it>.pt``; None when none finished (the checkpoint it resumed from is the latest)."""
+        if self.last_done is None:
+            return None
+        it, state = self.last_done
+        path = Path(run_dir) / f"model_{it}.pt"
+        self._write(str(path), state, it)
+        return path
+
+    def _write(self, path: str, state: dict, it: int, infos: dict | None = None) -> None:
+        saved = dict(state)
+        saved["iter"] = it
         saved["infos"] = {**(infos or {}), "wall_s_total": self.wall_s_total, "commits": self.commits,
                           "recipe": getattr(self, "recipe", None), "setup": getattr(self, "setup", None)}
         tmp = f"{path}.tmp"
@@ -132,7 +158,7 @@ class Runner(OnPolicyRunner):
         finally:
             with contextlib.suppress(FileNotFoundError):
                 os.remove(tmp)
-        self.logger.save_model(path, self.current_learning_iteration)
+        self.logger.save_model(path, it)
 
     def load(self, path: str, *args, **kwargs) -> dict:
         infos = super().load(path, *args, **kwargs) or {}

@@ -101,6 +101,21 @@ def resolve_resume(cfg, run_dir: Path) -> Path | None:
     return p
 
 
+def checkpoint_to_resume(cfg, run_dir: Path) -> Path | None:
+    """The checkpoint this run resumes from (None: from scratch), checked readable and trained
+    with this run's recipe and physics; ConfigError otherwise."""
+    ckpt = resolve_resume(cfg, run_dir)
+    if ckpt is not None:
+        try:
+            saved = torch.load(ckpt, weights_only=False, map_location="cpu")
+            saved["iter"]
+        except Exception as e:  # noqa: BLE001 - any unreadable file is the same error
+            raise ConfigError(f"resume: {ckpt} is not a readable rsl-rl checkpoint ({type(e).__name__})") from None
+        check_setup(saved.get("infos"), training_setup(cfg), ckpt,
+                    "resume it with that, or start over with resume=false")
+    return ckpt
+
+
 @hydra.main(config_path="../conf", config_name="config", version_base="1.3")
 @cli.one_line_errors
 def main(cfg) -> dict | None:
@@ -117,15 +132,7 @@ def main(cfg) -> dict | None:
         check_setup(done, training_setup(cfg), run_dir, "move it away to train again")
         print(f"already trained: {run_dir} (delete it to train again)")
         return done
-    ckpt = resolve_resume(cfg, run_dir)
-    if ckpt is not None:
-        try:
-            saved = torch.load(ckpt, weights_only=False, map_location="cpu")
-            saved["iter"]
-        except Exception as e:  # noqa: BLE001 - any unreadable file is the same error
-            raise ConfigError(f"resume: {ckpt} is not a readable rsl-rl checkpoint ({type(e).__name__})") from None
-        check_setup(saved.get("infos"), training_setup(cfg), ckpt,
-                    "resume it with that, or start over with resume=false")
+    ckpt = checkpoint_to_resume(cfg, run_dir)
 
     torch.set_num_threads(cfg.train.torch_threads)
     torch.manual_seed(cfg.seed)
@@ -141,20 +148,29 @@ def main(cfg) -> dict | None:
     try:
         runner = Runner(env, rsl_rl_config(cfg), str(run_dir), "cpu")
         runner.commits = [cli.git_commit()]  # the code this session runs
+        finished = False
         if ckpt is not None:
             runner.load(str(ckpt))
-            runner.current_learning_iteration += 1  # model_<it>.pt holds iteration it's update
-            print(f"resumed from {ckpt} at iteration {runner.current_learning_iteration}")
+            finished = runner.current_learning_iteration >= cfg.train.max_iterations - 1
+            if finished:  # the final checkpoint without its summary: export and summarise only
+                print(f"{ckpt} is the last iteration: exporting it")
+            else:
+                runner.current_learning_iteration += 1  # model_<it>.pt holds iteration it's update
+                print(f"resumed from {ckpt} at iteration {runner.current_learning_iteration}")
         env.step_count = runner.current_learning_iteration * cfg.train.num_steps_per_env
         runner.logger.csv = TrainingCSV(run_dir / "training.csv", runner.current_learning_iteration)
         env.on_step = WeightsCSV(run_dir / "weights.csv", weight_names, cfg.train.weights_every_steps,
                                  env.step_count)
         try:
-            runner.learn_with_bar(cfg.train.max_iterations)
+            if not finished:
+                runner.learn_with_bar(cfg.train.max_iterations)
         except KeyboardInterrupt:
-            path = run_dir / f"model_{runner.current_learning_iteration}.pt"
-            runner.save(str(path))  # further signals are ignored from here on (interrupt_once)
-            print(f"\ninterrupted: saved {path}; rerun the same command to resume")
+            path = runner.save_last_done(run_dir)  # further signals are ignored from here on (interrupt_once)
+            if path is None:
+                print(f"\ninterrupted before an iteration finished: nothing new to save; "
+                      f"rerun the same command to resume{f' from {ckpt}' if ckpt else ''}")
+            else:
+                print(f"\ninterrupted: saved {path}; rerun the same command to resume")
             raise SystemExit(130)
         wall = time.time() - t0
         if cfg.train.export == "jit":
@@ -183,6 +199,11 @@ def summarize(cfg, run_dir: Path, runner, wall_s: float) -> dict:
     import statistics
 
     rew = list(runner.logger.rewbuffer)
+    if not rew and (run_dir / "training.csv").exists():  # exported without training this session
+        import pandas as pd
+
+        last = pd.read_csv(run_dir / "training.csv").tail(1)
+        rew = [float(last.mean_reward.iloc[0])] if len(last) and pd.notna(last.mean_reward.iloc[0]) else []
     weights = {}
     wcsv = run_dir / "weights.csv"
     if wcsv.exists():

@@ -19,10 +19,11 @@ from pathlib import Path
 
 import pandas as pd
 
+from a1_softmix.config import controller_trainable
 from a1_softmix.runner import training_csv_from_tensorboard
+from experiments.report.traces import COLUMNS as TRACE_COLUMNS
 
 ROOT = Path(__file__).resolve().parent.parent
-TRACE_ROBOTS = 8
 # The runs trained before the actuator models, pyramid friction and the paper's PPO recipe
 # (legged_gym settings, ideal motors, implicit friction cone): kept for the history in
 # results/STATUS.md and the action-std figure, never mixed into the tables.
@@ -109,10 +110,12 @@ def collect(runs: Path, out: Path) -> None:
                     (dst / "eval" / ev.name).mkdir(parents=True, exist_ok=True)
                     shutil.copy2(ev / name, dst / "eval" / ev.name / name)
             if run.parent.name.startswith("dash_") and (ev / "traces.csv").exists():
-                # figs. 5-6 read traces; keep the first TRACE_ROBOTS robots to stay small
+                # claim 4 and figs. 5-6 read traces: every robot, so the report on results/
+                # gives the numbers it gives on runs/, but only the columns it reads (0.4-0.5 MB gzip'd)
                 tr = pd.read_csv(ev / "traces.csv")
-                tr[tr.robot < TRACE_ROBOTS].to_csv(dst / "eval" / ev.name / "traces.csv", index=False,
-                                                   float_format="%.5g")
+                keep = [c for c in TRACE_COLUMNS if c in tr]
+                (dst / "eval" / ev.name / "traces.csv").unlink(missing_ok=True)  # the old trimmed copy
+                tr[keep].to_csv(dst / "eval" / ev.name / "traces.csv.gz", index=False, float_format="%.5g")
 
 
 def render_all(runs: Path, out: Path, seconds: float) -> None:
@@ -123,7 +126,7 @@ def render_all(runs: Path, out: Path, seconds: float) -> None:
         policy = run / "policy.pt"
         if policy.exists():
             jobs.append((run.parent.name, ["--checkpoint", str(policy)], policy.stat().st_mtime))
-        elif controller == "mpc" and (run / "eval").exists():
+        elif not controller_trainable(controller) and (run / "eval").exists():
             jobs.append((run.parent.name, [], 0.0))
     for name, extra, mtime in jobs:
         task, terrain, controller = name.split("_", 2)
@@ -144,7 +147,11 @@ def _fmt(seconds: float) -> str:
 
 
 def main(argv: list[str]) -> int:
-    opts = dict(a.split("=", 1) for a in argv if "=" in a)
+    unknown = [a for a in argv if a.split("=", 1)[0] not in ("scale", "out") or "=" not in a]
+    if unknown:
+        print(f"error: {unknown[0]}: unknown argument; allowed: scale=paper|smoke, out=<dir>", file=sys.stderr)
+        return 2
+    opts = dict(a.split("=", 1) for a in argv)
     scale = opts.get("scale", "paper")
     if scale not in ("paper", "smoke"):
         print(f"error: scale={scale}: allowed: paper, smoke", file=sys.stderr)

@@ -13,8 +13,11 @@ from a1_softmix.runner import Runner, checkpoints, interrupt_once
 
 
 class _Alg:
+    def __init__(self):
+        self.w = torch.arange(4.0)
+
     def save(self):
-        return {"model_state_dict": {"w": torch.arange(4.0)}}
+        return {"model_state_dict": {"w": self.w}}  # live tensors, as rsl-rl's state_dict()
 
 
 class _Logger:
@@ -30,6 +33,7 @@ def _runner(it: int) -> Runner:
     r = Runner.__new__(Runner)
     r.alg, r.logger, r.current_learning_iteration = _Alg(), _Logger(), it
     r.wall_s_before, r._t0, r.commits = 12.5, time.time(), ["abc1234"]
+    r.last_done = None
     return r
 
 
@@ -79,11 +83,20 @@ def test_the_first_signal_interrupts_and_later_ones_are_ignored():
             signal.signal(s, handler)
 
 
-def test_train_installs_the_handler_for_both_signals():
-    import inspect
+def test_an_interrupt_saves_the_last_finished_iteration_under_its_own_number(tmp_path):
+    """Interrupted in iteration 8 (its update half done, the resumed counter already at 8):
+    the file is model_7.pt with iteration 7's weights, so a resume redoes iteration 8."""
+    r = _runner(6)
+    r._keep_last_done(7)  # iteration 7 logged
+    r.alg.w += 100.0  # iteration 8's update, in place, cut short
+    r.current_learning_iteration = 8
+    path = r.save_last_done(tmp_path)
+    assert path == tmp_path / "model_7.pt"
+    saved = torch.load(path, weights_only=False)
+    assert saved["iter"] == 7
+    assert saved["model_state_dict"]["w"].tolist() == [0.0, 1.0, 2.0, 3.0]
 
-    from a1_softmix import train
 
-    src = inspect.getsource(train.main)
-    assert "signal.signal(signal.SIGINT, interrupt_once)" in src
-    assert "signal.signal(signal.SIGTERM, interrupt_once)" in src
+def test_an_interrupt_before_any_iteration_finished_saves_nothing(tmp_path):
+    assert _runner(5).save_last_done(tmp_path) is None
+    assert list(tmp_path.iterdir()) == []

@@ -85,7 +85,8 @@ def test_evaluate_writes_the_protocol_metrics(trained):
                 "mean_air_time", "num_episodes"):
         assert key in m
     assert m["num_episodes"] == 8
-    assert 0.0 <= m["mean_return"] <= 60.0
+    # the tracking terms' weights (2 + 1) are the most reward per second of episode
+    assert 0.0 <= m["mean_return"] <= 3.0 * m["episode_s"] + 1e-6
     assert len((d / "episodes.csv").read_text().splitlines()) == 9
     assert "w_torque" in (d / "traces.csv").read_text().splitlines()[0]
 
@@ -117,6 +118,8 @@ BAD = [
     (["+task=velocity", "controller=pid"], "controller=pid: unknown controller; allowed:"),
     (["+task=velocity", "scale=huge"], "scale=huge: unknown scale; allowed: paper, smoke"),
     (["+task=velocity", "env.num_envs=0"], "env.num_envs=0: must be >= 1"),
+    (["+task=velocity", "env.num_envs=2", "env.num_workers=3"], "env.num_workers=3: must be <= env.num_envs (2)"),
+    (["+task=velocity", "eval.num_workers=-1"], "eval.num_workers=-1: must be >= 0"),
     (["+task=velocity", "env.sim.dt=-0.01"], "env.sim.dt=-0.01: must be > 0"),
     (["+task=velocity", "env.sim.decimation=0"], "env.sim.decimation=0: must be >= 1"),
     (["+task=velocity", "controller.pd.kp=-5"], "controller.pd: gains must be finite and >= 0"),
@@ -132,14 +135,13 @@ def _train_checks(args: list[str], run_dir: Path) -> None:
     """What train.main does before any work, in-process."""
     from a1_softmix import cli
     from a1_softmix.config import validate
-    from a1_softmix.train import resolve_resume
+    from a1_softmix.train import checkpoint_to_resume
     from tests.conftest import make_cfg
 
-    cli.check_group_overrides(args)
-    cli.check_task_override(args)
+    cli.check_argv(args)
     cfg = make_cfg(*args)
     validate(cfg)
-    resolve_resume(cfg, run_dir)
+    checkpoint_to_resume(cfg, run_dir)
 
 
 @pytest.mark.parametrize("args,message", BAD, ids=[m.split(":")[0] for _, m in BAD])

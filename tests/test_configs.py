@@ -96,6 +96,12 @@ def test_bench_writes_every_figure_it_promises(tmp_path):
                 "check_flat_s_per_it", "check_uneven_s_per_it", "predicted_flat_s_per_it",
                 "check_flat_over_predicted", "check_uneven_over_predicted"):
         assert b[key] > 0, key
+    for key, (lo, hi) in b["ratio_spread"].items():  # a ratio is the median of its rounds' ratios
+        assert lo - 1e-3 <= b[key] <= hi + 1e-3 and 0.02 < b[key] < 50, (key, b[key], lo, hi)
+    for terrain in ("flat", "uneven"):  # the paper-run prediction is its s/it times the iterations
+        it = b[f"predicted_{terrain}_s_per_it"]
+        assert abs(b[f"paper_run_minutes_{terrain}"] - it * 2000 / 60) <= 0.01 * b[f"paper_run_minutes_{terrain}"] + 1e-3
+        assert abs(b[f"check_{terrain}_over_predicted"] - b[f"check_{terrain}_s_per_it"] / it) < 1e-2 * b[f"check_{terrain}_over_predicted"] + 1e-3
     assert b["setup"]["actuator"] == "a1_motor"
     assert b["bare_replay_max_q_diff"] == 0.0  # the bare case is the pool's own physics
 

@@ -83,7 +83,8 @@ def test_worker_that_fails_to_build_reports_why(monkeypatch):
         RobotPool(make_spec(num_envs=2), 1)
 
 
-def test_non_finite_state_is_reset_counted_and_never_reaches_the_learner():
+@pytest.mark.parametrize("bad", [np.nan, 1e39], ids=["nan", "inf_in_float32"])
+def test_non_finite_state_is_reset_counted_and_never_reaches_the_learner(bad):
     spec = make_spec(num_envs=3)
     buf = allocate(spec)
     batch = RobotBatch(spec, 0, 3, buf)
@@ -91,9 +92,9 @@ def test_non_finite_state_is_reset_counted_and_never_reaches_the_learner():
     world = batch.worlds[0][0]
     real_read = world.read_base
 
-    def poisoned(state, sl):  # robot 1's base velocity comes back NaN once
+    def poisoned(state, sl):  # robot 1's base velocity comes back NaN, or too big for float32, once
         real_read(state, sl)
-        state.base_lin_vel[1] = np.nan
+        state.base_lin_vel[1] = bad
 
     world.read_base = poisoned
     batch.step()
@@ -101,6 +102,7 @@ def test_non_finite_state_is_reset_counted_and_never_reaches_the_learner():
     assert buf["nonfinite"].tolist() == [0, 1, 0]
     assert buf["terminated"].tolist() == [False, True, False]
     assert np.isfinite(buf["obs"]).all() and np.isfinite(buf["reward"]).all()
+    assert buf["obs"].dtype == np.float32 and buf["reward"].dtype == np.float32
     assert buf["ep_len"][1] == 0  # it started a new episode
     batch.step()
     assert buf["nonfinite"].tolist() == [0, 1, 0]

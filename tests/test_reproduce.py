@@ -12,14 +12,14 @@ def _touch(path, text="x"):
     path.write_text(text)
 
 
-def test_collect_copies_finished_runs_skips_training_ones_and_trims_dash_traces(tmp_path):
+def test_collect_copies_finished_runs_skips_training_ones_and_keeps_every_robot_of_dash_traces(tmp_path):
     runs, out = tmp_path / "runs", tmp_path / "results"
     done = runs / "dash_flat_proposed" / "seed1"
     for name in ("summary.json", "weights.csv", "policy.pt", "model_1999.pt", ".hydra/config.yaml",
                  "eval/none/metrics.json", "eval/none/episodes.csv"):
         _touch(done / name)
-    n = reproduce.TRACE_ROBOTS + 3
-    pd.DataFrame({"robot": range(n), "w_torque": 0.5}).to_csv(done / "eval/none/traces.csv", index=False)
+    pd.DataFrame({"robot": range(64), "step": 0, "w_torque": 0.5, "w_ik": 0.1}).to_csv(
+        done / "eval/none/traces.csv", index=False)
     training = runs / "dash_flat_hybrid" / "seed1"
     for name in ("weights.csv", "model_650.pt"):
         _touch(training / name)
@@ -30,8 +30,17 @@ def test_collect_copies_finished_runs_skips_training_ones_and_trims_dash_traces(
 
     got = out / "runs" / "dash_flat_proposed" / "seed1"
     assert sorted(p.relative_to(got).as_posix() for p in got.rglob("*") if p.is_file()) == [
-        "config.yaml", "eval/none/episodes.csv", "eval/none/metrics.json", "eval/none/traces.csv",
+        "config.yaml", "eval/none/episodes.csv", "eval/none/metrics.json", "eval/none/traces.csv.gz",
         "policy.pt", "summary.json", "weights.csv"]
-    assert sorted(pd.read_csv(got / "eval/none/traces.csv").robot) == list(range(reproduce.TRACE_ROBOTS))
+    kept = pd.read_csv(got / "eval/none/traces.csv.gz")
+    assert sorted(kept.robot) == list(range(64)) and list(kept.columns) == ["robot", "step", "w_torque"]
     assert not (out / "runs" / "dash_flat_hybrid").exists()
     assert (out / "runs" / "velocity_flat_mpc" / "seed1" / "eval/none/metrics.json").exists()
+
+
+def test_a_misspelt_or_unknown_argument_stops_before_any_stage(capsys):
+    """`reproduce smoke` once fell through to the day-long paper scale."""
+    for argv, bad in ((["smoke"], "smoke"), (["scale=smoke", "seeds=1"], "seeds=1"), (["scale=huge"], "scale=huge")):
+        assert reproduce.main(argv) == 2
+        err = capsys.readouterr().err.strip().splitlines()
+        assert len(err) == 1 and err[0].startswith(f"error: {bad}") and "allowed" in err[0], err

@@ -84,6 +84,13 @@ def allocate(spec: BatchSpec) -> dict[str, np.ndarray]:
     return {k: np.zeros(shape, dtype) for k, (shape, dtype) in buffer_spec(spec).items()}
 
 
+_F32_MAX = float(np.finfo(np.float32).max)
+
+
+def _f32_finite(x: np.ndarray) -> np.ndarray:
+    """Finite once cast to float32, the learner's dtype: a finite 1e39 becomes inf there."""
+    return np.abs(x) < _F32_MAX  # False for inf and NaN too
+
 class RobotBatch:
     """Robots ``lo:hi`` of the population, in worlds of ``sim.robots_per_world``."""
 
@@ -183,9 +190,9 @@ class RobotBatch:
         ang_b = rotate_inverse(st.base_quat, st.base_ang_vel)
         r, parts = self.task.reward(RewardInputs(lin_b, ang_b, st.command, self.tau_sq))
         finite = (
-            np.isfinite(st.q).all(1) & np.isfinite(st.dq).all(1) & np.isfinite(st.base_pos).all(1)
-            & np.isfinite(st.base_quat).all(1) & np.isfinite(st.base_lin_vel).all(1)
-            & np.isfinite(st.base_ang_vel).all(1) & np.isfinite(r)
+            _f32_finite(st.q).all(1) & _f32_finite(st.dq).all(1) & _f32_finite(st.base_pos).all(1)
+            & _f32_finite(st.base_quat).all(1) & _f32_finite(st.base_lin_vel).all(1)
+            & _f32_finite(st.base_ang_vel).all(1) & _f32_finite(r)
         )
         r = np.where(finite, r, 0.0)
         parts = np.where(finite[:, None], parts, 0.0)

@@ -128,12 +128,16 @@ class RobotPool:
         self._conns = []
         self._shm = None
         self._batch = None
+        self._finalizer = None
         if num_workers == 0:
             self.buffers = allocate(spec)
             self._batch = RobotBatch(spec, 0, spec.num_total, self.buffers)
             return
         self._shm = shared_memory.SharedMemory(create=True, size=max(_nbytes(spec), 64))
         self.buffers = _views(self._shm, spec)
+        # Registered before any worker starts (it sees the lists fill): a start that fails
+        # half-way still stops the started workers and unlinks the shared memory.
+        self._finalizer = weakref.finalize(self, _shutdown, self._procs, self._conns, self._shm)
         # fork: workers start in ~0.1 s and need no __main__ guard; they never touch
         # torch, and the parent holds no PyBullet client.
         ctx = mp.get_context("fork")
@@ -149,7 +153,6 @@ class RobotPool:
             child.close()
             self._procs.append(p)
             self._conns.append(parent)
-        self._finalizer = weakref.finalize(self, _shutdown, self._procs, self._conns, self._shm)
         self._wait_all("start")
 
     def _wait_all(self, what: str) -> None:
@@ -208,8 +211,8 @@ class RobotPool:
         if self._batch is not None:
             self._batch.close()
             self._batch = None
-        if self._procs:
-            self._finalizer()
+        if self._finalizer is not None:
+            self._finalizer()  # runs once: later calls and garbage collection do nothing
             self._procs = []
 
 

@@ -9,7 +9,7 @@ directory), so an evaluation written under another directory name still lands in
 
 Seeds. A trained policy's seed is its training seed (the ``seed<N>`` directory); several
 evaluations of one training seed under one protocol (e.g. two eval seeds) are averaged into
-that seed's value. A controller without training (``UNTRAINED``: the MPC) has no training
+that seed's value. A controller without training (``trainable: false`` in its YAML: the MPC) has no training
 seed: its evaluations of one cell under different ``eval_seed`` values are its seeds.
 """
 
@@ -23,12 +23,12 @@ import numpy as np
 import pandas as pd
 import yaml
 
+from a1_softmix.config import controller_trainable
 from a1_softmix.sanity import BOUNDS, violations
 
 TASKS = ("velocity", "dash")
 TERRAINS = ("flat", "uneven")
 LEGS = ("FR", "FL", "RR", "RL")
-UNTRAINED = ("mpc",)  # controllers whose seeds are evaluation seeds
 RUN_DIR = re.compile(r"^(velocity|dash)_(flat|uneven)_(.+)$")
 SEED_DIR = re.compile(r"^seed(\d+)$")
 SANITY_KEYS = tuple(BOUNDS)
@@ -189,7 +189,8 @@ def load_all_traces(root: Path, task: str, terrain: str, controller: str,
     runs = runs[(runs.task == task) & (runs.terrain == terrain) & (runs.controller == controller)]
     out = {}
     for r in runs.sort_values("seed").itertuples():
-        df = _read_csv(r.path / "eval" / tag / "traces.csv")
+        d = r.path / "eval" / tag  # a run's traces.csv, or the copy collected into results/
+        df = _read_csv(d / "traces.csv") if (d / "traces.csv").is_file() else _read_csv(d / "traces.csv.gz")
         if df is not None:
             out[int(r.seed)] = df.assign(seed=r.seed)
     return out
@@ -217,7 +218,7 @@ def seed_table(metrics: pd.DataFrame, task: str, terrain: str, controller: str,
                 & (metrics.controller == controller) & (metrics.protocol == protocol)]
     if m.empty:
         return pd.DataFrame(columns=cols)
-    if controller in UNTRAINED:
+    if not controller_trainable(controller):  # its seeds are evaluation seeds
         kind = "eval seed"
         unit = pd.to_numeric(m["eval_seed"], errors="coerce") if "eval_seed" in m else m["seed"]
         unit = unit.fillna(m["seed"]).astype(int)

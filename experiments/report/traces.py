@@ -7,6 +7,9 @@ import pandas as pd
 
 from .runs import LEGS
 
+# The trace columns the report reads (claim 4, figs. 5-6): what results/ keeps of a trace.
+COLUMNS = ("robot", "step", "t_s", "w_torque", *(f"contact_{leg}" for leg in LEGS), "vx")
+
 
 def trace_dt(tr: pd.DataFrame) -> float:
     """Policy step [s] from the trace's t_s column (0.02 s if it cannot be told)."""
