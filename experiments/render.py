@@ -19,7 +19,8 @@ import numpy as np
 import torch
 from hydra import compose, initialize_config_dir
 
-from a1_softmix.config import CONF_DIR, register_configs
+from a1_softmix.config import CONF_DIR, group_options, register_configs
+from a1_softmix.control.stack import ABLATIONS
 from a1_softmix.sim.bullet import pb
 from experiments.rollout import one_robot_rollout, policy_dt
 
@@ -64,10 +65,10 @@ def render(cfg, checkpoint: str | None, out: Path, seconds: float, seed: int = 0
 def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--checkpoint", default=None, help="policy.pt or model_<it>.pt (not for controller=mpc)")
-    ap.add_argument("--task", default="velocity", choices=("velocity", "dash"))
-    ap.add_argument("--terrain", default="flat", choices=("flat", "uneven"))
-    ap.add_argument("--controller", default="proposed")
-    ap.add_argument("--ablation", default="none", help="none | no_torque")
+    ap.add_argument("--task", default="velocity", choices=group_options("task"))
+    ap.add_argument("--terrain", default="flat", choices=group_options("terrain"))
+    ap.add_argument("--controller", default="proposed", choices=group_options("controller"))
+    ap.add_argument("--ablation", default="none", choices=ABLATIONS)
     ap.add_argument("--out", type=Path, default=Path("render.gif"))
     ap.add_argument("--seconds", type=float, default=4.0)
     ap.add_argument("--seed", type=int, default=0, help="the robot's reset and command stream")

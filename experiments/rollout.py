@@ -8,7 +8,7 @@ from typing import Callable
 
 from omegaconf import OmegaConf
 
-from a1_softmix.config import batch_spec
+from a1_softmix.config import batch_spec, group_options
 from a1_softmix.control.stack import ControllerStack
 from a1_softmix.envs.batch import RobotBatch, allocate
 from a1_softmix.observations import OBS_DIM
@@ -59,9 +59,9 @@ def one_robot_parser(doc: str) -> argparse.ArgumentParser:
     seconds and seed (the first paragraph of ``doc`` describes the script)."""
     ap = argparse.ArgumentParser(description=doc.split("\n\n")[0])
     ap.add_argument("--checkpoint", required=True)
-    ap.add_argument("--task", default="dash", choices=("velocity", "dash"))
-    ap.add_argument("--terrain", default="flat", choices=("flat", "uneven"))
-    ap.add_argument("--controller", default="proposed")
+    ap.add_argument("--task", default="dash", choices=group_options("task"))
+    ap.add_argument("--terrain", default="flat", choices=group_options("terrain"))
+    ap.add_argument("--controller", default="proposed", choices=group_options("controller"))
     ap.add_argument("--seconds", type=float, default=5.0)
     ap.add_argument("--seed", type=int, default=0)
     return ap
