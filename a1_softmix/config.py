@@ -123,6 +123,10 @@ def validate(cfg, num_envs: int | None = None) -> None:
     _positive("train.max_iterations", cfg.train.max_iterations)
     _positive("train.num_steps_per_env", cfg.train.num_steps_per_env)
     _positive("train.save_interval", cfg.train.save_interval)
+    _positive("train.torch_threads", cfg.train.torch_threads)
+    for key, seed in (("seed", cfg.seed), ("eval.seed", cfg.eval.seed)):
+        if not 0 <= seed < 2**32:  # numpy's seed range
+            raise ConfigError(f"{key}={seed}: must be in [0, 2**32)")
     if cfg.train.export not in ("jit", "onnx", "none"):
         raise ConfigError(f"train.export={cfg.train.export!r}: allowed: jit, onnx, none")
     if cfg.ablation not in ABLATIONS:

@@ -121,6 +121,9 @@ BAD = [
     (["+task=velocity", "env.num_envs=2", "env.num_workers=3"], "env.num_workers=3: must be <= env.num_envs (2)"),
     (["+task=velocity", "eval.num_workers=-1"], "eval.num_workers=-1: must be >= 0"),
     (["+task=velocity", "env.sim.dt=-0.01"], "env.sim.dt=-0.01: must be > 0"),
+    (["+task=velocity", "train.torch_threads=0"], "train.torch_threads=0: must be >= 1"),
+    (["+task=velocity", "seed=-1"], "seed=-1: must be in [0, 2**32)"),
+    (["+task=dash", "task.episode_s=0"], "task.episode_s=0.0: must be > 0"),
     (["+task=velocity", "env.sim.decimation=0"], "env.sim.decimation=0: must be >= 1"),
     (["+task=velocity", "controller.pd.kp=-5"], "controller.pd: gains must be finite and >= 0"),
     (["+task=velocity", "controller.granularity=foot"],
@@ -153,8 +156,14 @@ def test_bad_training_input_is_rejected_naming_the_key(tmp_path, args, message):
     assert message in str(e.value) and "\n" not in str(e.value)
 
 
-@pytest.mark.parametrize("args,message", [BAD[0], BAD[2], BAD[5], BAD[11]], ids=["task", "terrain", "num_envs", "resume"])
-def test_bad_training_input_ends_in_one_stderr_line_before_any_work(tmp_path, args, message):
+def _bad(key: str) -> tuple[list[str], str]:
+    return next(b for b in BAD if b[1].startswith(key))
+
+
+# Through the real command line: an argv check, a group, a value and the resume check.
+@pytest.mark.parametrize("key", ["task:", "terrain=", "env.num_envs=", "resume=true"])
+def test_bad_training_input_ends_in_one_stderr_line_before_any_work(tmp_path, key):
+    args, message = _bad(key)
     r = run_module("a1_softmix.train", *args, "scale=smoke", cwd=tmp_path, timeout=120)
     assert r.returncode == 2
     lines = [ln for ln in r.stderr.strip().splitlines() if ln.strip()]

@@ -56,6 +56,10 @@ class Task:
         if not self.terms:
             raise ConfigError(f"task.rewards: list at least one term; allowed: {', '.join(TERMS)}")
 
+        if not cfg.episode_s > 0:
+            raise ConfigError(f"task.episode_s={cfg.episode_s}: must be > 0 [s]")
+        if not 0 < cfg.max_tilt_deg <= 180:
+            raise ConfigError(f"task.max_tilt_deg={cfg.max_tilt_deg}: must be in (0, 180] [deg]")
         self.cos_tilt = np.cos(np.deg2rad(cfg.max_tilt_deg))
 
     @property
