@@ -321,3 +321,18 @@ def test_a_seed_still_training_gets_its_own_curve_beside_its_cells_finished_seed
     np.testing.assert_allclose(done["mean"], 0.2)  # seed 2 does not enter the finished mean
     assert not partial["finished"].iloc[0]
     np.testing.assert_allclose(partial["mean"], 0.6)
+
+
+def test_cells_beyond_the_papers_tables_get_their_own_table_and_readme_section(runs, tmp_path):
+    for seed, ret in ((1, 41.0), (2, 45.0)):
+        _write_eval(runs / "velocity_flat_joint_pd" / f"seed{seed}", "none", _metrics(mean_return=ret, fall_rate=0.1))
+    extra = R.tables.make_extra_table(R.load_metrics(runs))
+    assert list(extra.index) == ["velocity / flat / joint_pd"]  # the paper's cells stay in Tables III-IV
+    r = extra.loc["velocity / flat / joint_pd"]
+    assert r["c_return"] == pytest.approx(43.0) and r["c_seeds"] == 2 and r["c_fall_rate"] == pytest.approx(0.1)
+    # two seeds 41 and 45: s = 2.828, half-width 12.706 * 2.828 / sqrt(2) = 25.41
+    assert r["c_return_ci95"] == pytest.approx(25.412, abs=1e-3)
+    out = tmp_path / "out"
+    R.build(runs, out)
+    assert (out / "table_extra.csv").exists()
+    assert "| velocity / flat / joint_pd | 43.00 ± 25.41 |" in (out / "README.md").read_text()

@@ -8,7 +8,8 @@ episodes.csv, traces.csv) from evaluation; ``<tag>`` is ``none`` (plain protocol
 ``no_torque`` (torque path removed). The MPC has eval directories only; its seeds are its
 evaluation seeds.
 
-Outputs in --out: table3.csv/.md, table3_seeds.csv, table4.csv/.md, table4_seeds.csv,
+Outputs in --out: table3.csv/.md, table3_seeds.csv, table4.csv/.md, table4_seeds.csv, table_extra.csv/.md
+(cells beyond the paper's tables, as the joint-PD baseline, when run),
 fig3_w_pos.png, fig4_w_tau.png, fig5_dash_torque_weight_contacts.png,
 fig6_no_torque_ablation.png and README.md. Missing runs are "not run" in the tables; a figure
 without data is skipped (and said so). Every number in README.md is read from the run files.

@@ -11,7 +11,8 @@ from . import claims as C
 from . import figures as F
 from .readme import write_readme, write_runs_md
 from .runs import load_all_traces, load_metrics, load_summaries, load_traces, load_training, load_weights
-from .tables import make_table3, make_table4, seeds3, seeds4, table3_markdown, table4_markdown, write_table
+from .tables import (extra_markdown, make_extra_table, make_table3, make_table4, seeds3, seeds4, table3_markdown,
+                     table4_markdown, write_table)
 from .weights import final_weights
 
 
@@ -21,6 +22,9 @@ def build(runs_root: Path, out: Path, legacy_root: Path | None = None) -> dict:
     t3, t4 = make_table3(metrics), make_table4(metrics)
     write_table(t3, table3_markdown(t3, metrics), out / "table3", seeds3(metrics))
     write_table(t4, table4_markdown(t4, metrics), out / "table4", seeds4(metrics))
+    extra = make_extra_table(metrics)
+    if not extra.empty:
+        write_table(extra, extra_markdown(extra), out / "table_extra")
     fw = final_weights(weights)
     legacy = load_summaries(legacy_root) if legacy_root is not None else pd.DataFrame()
     tr_all = load_all_traces(runs_root, "dash", "flat", "proposed", "none")
@@ -55,7 +59,7 @@ def build(runs_root: Path, out: Path, legacy_root: Path | None = None) -> dict:
         (5, C.CLAIM_TITLES[4], *C.claim_no_torque(metrics)),
     ]
     write_runs_md(out, runs_root, summaries, metrics, fw)
-    write_readme(out, runs_root, summaries, metrics, t3, t4, figures, claims)
+    write_readme(out, runs_root, summaries, metrics, t3, t4, figures, claims, extra)
     print(f"wrote {out / 'table3.csv'}, {out / 'table4.csv'}, {out / 'README.md'}, {out / 'runs.md'}")
     for num, title, verdict, _ in claims:
         print(f"claim ({num}) {title}: {verdict}")

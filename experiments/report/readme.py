@@ -11,7 +11,7 @@ import pandas as pd
 
 from . import marks
 from .claims import METHOD
-from .tables import T3_CONTROLLERS, table3_markdown, table4_markdown
+from .tables import T3_CONTROLLERS, extra_markdown, table3_markdown, table4_markdown
 from .text import MISSING, fmt, md_table, run_label
 from .weights import W_POS, W_TAU
 
@@ -157,7 +157,8 @@ def write_runs_md(out: Path, runs_root: Path, summaries, metrics, fw) -> str:
     return text
 
 
-def write_readme(out: Path, runs_root: Path, summaries, metrics, t3, t4, figures: dict, claims) -> str:
+def write_readme(out: Path, runs_root: Path, summaries, metrics, t3, t4, figures: dict, claims,
+                 extra: pd.DataFrame | None = None) -> str:
     scales = sorted({str(s) for s in summaries.get("scale", pd.Series(dtype=str)).dropna()})
     seeds = sorted({int(s) for s in pd.concat([summaries.get("seed", pd.Series(dtype=int)),
                                                 metrics.get("seed", pd.Series(dtype=int))]).dropna()})
@@ -192,6 +193,7 @@ def write_readme(out: Path, runs_root: Path, summaries, metrics, t3, t4, figures
         "",
         table3_markdown(t3, metrics),
         table4_markdown(t4, metrics),
+        *([extra_markdown(extra)] if extra is not None and not extra.empty else []),
         "## Physics sanity",
         "",
         sanity_markdown(metrics),

@@ -113,6 +113,37 @@ def make_table4(metrics: pd.DataFrame) -> pd.DataFrame:
     return pd.DataFrame([row]).set_index("terrain")
 
 
+EXTRA_KEYS = (*T3_KEYS, ("mean_vx", "mean_vx"))
+
+
+def _in_paper_tables(task: str, terrain: str, controller: str) -> bool:
+    if task == "velocity":
+        return terrain in TERRAINS and controller in T3_CONTROLLERS
+    return terrain == "flat" and controller in T4_CONTROLLERS
+
+
+def make_extra_table(metrics: pd.DataFrame) -> pd.DataFrame:
+    """The cells run beyond the paper's tables (the velocity/flat joint-PD baseline, say), plain
+    protocol: one row per (task, terrain, controller) with the cells of ``cell``."""
+    if metrics.empty:
+        return pd.DataFrame()
+    m = metrics[metrics.protocol == "none"]
+    found = sorted({(r.task, r.terrain, r.controller) for r in m.itertuples()})
+    rows = [{"run": run_label(*k), **cell(metrics, *k, EXTRA_KEYS, "c")} for k in found if not _in_paper_tables(*k)]
+    return pd.DataFrame(rows).set_index("run") if rows else pd.DataFrame()
+
+
+def extra_markdown(t: pd.DataFrame) -> str:
+    if t.empty:
+        return ""
+    rows = [[run, _v(r, "c", "return", 2) + _mark(r, "c"), _v(r, "c", "fall_rate"), _v(r, "c", "real_speed"),
+             _v(r, "c", "mean_vx"), _v(r, "c", "vx_rmse"), fmt(r["c_seeds"]), fmt(r["c_sanity"])]
+            for run, r in t.to_dict("index").items()]
+    return ("Beyond the paper's tables (no paper numbers to compare): other controllers, same protocol\n\n"
+            + md_table(["run", "return", "fall rate", "real speed [m/s]", "mean vx [m/s]", "vx RMSE [m/s]",
+                        "seeds", "sanity"], rows) + "\n")
+
+
 def make_seed_table(metrics: pd.DataFrame, task: str, terrains, controllers, keys) -> pd.DataFrame:
     """One row per (terrain, controller, seed) that was run: seed kind and number, each key, sanity."""
     rows = []
