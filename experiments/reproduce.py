@@ -92,8 +92,8 @@ def collect(runs: Path, out: Path) -> None:
     """Copy what a reader needs (no logs, no checkpoints) from runs/ into out/runs/."""
     keep = ("summary.json", "weights.csv", "training.csv", "policy.pt")
     for run in sorted(runs.glob("*/seed*")):
-        if not (run / "summary.json").exists() and any(run.glob("model_*.pt")):
-            continue  # still training: only its finished outputs belong in results/
+        if not (run / "summary.json").exists() and controller_trainable(run.parent.name.split("_", 2)[2]):
+            continue  # still training (or just started): only finished runs belong in results/
         dst = out / "runs" / run.parent.name / run.name
         if not (run / "training.csv").exists():
             training_csv_from_tensorboard(run)  # runs started before the trainer wrote it
@@ -113,9 +113,10 @@ def collect(runs: Path, out: Path) -> None:
                 # claim 4 and figs. 5-6 read traces: every robot, so the report on results/
                 # gives the numbers it gives on runs/, but only the columns it reads (0.4-0.5 MB gzip'd)
                 tr = pd.read_csv(ev / "traces.csv")
-                keep = [c for c in TRACE_COLUMNS if c in tr]
+                cols = [c for c in TRACE_COLUMNS if c in tr]
                 (dst / "eval" / ev.name / "traces.csv").unlink(missing_ok=True)  # the old trimmed copy
-                tr[keep].to_csv(dst / "eval" / ev.name / "traces.csv.gz", index=False, float_format="%.5g")
+                tr[cols].to_csv(dst / "eval" / ev.name / "traces.csv.gz", index=False, float_format="%.5g",
+                                compression={"method": "gzip", "mtime": 0})  # same bytes when collected again
 
 
 def render_all(runs: Path, out: Path, seconds: float) -> None:

@@ -133,7 +133,7 @@ def test_contact_vs_flight_hand_made():
     assert (s["n_contact"], s["n_flight"]) == (8, 8)
     assert (s["robots_contact_higher"], s["robots_compared"]) == (1, 1)
     verdict, text, _ = R.claim_contact(tr)
-    assert verdict == "supported (one seed)" and "0.5750" in text and "0.4250" in text
+    assert verdict == "unclear (one seed: no interval; the means agree with the paper)" and "0.5750" in text and "0.4250" in text
     air = R.air_times_from_traces(tr)  # FR: one 1-step flight ending in touchdown; the others none
     assert list(air["leg"]) == ["FR"] and air["air_s"].iloc[0] == pytest.approx(0.02)
 
@@ -149,14 +149,15 @@ def test_build_writes_tables_figures_readme(runs, tmp_path):
     assert "not run" in csv3 and "55.53" in csv3
     assert pd.read_csv(out / "table4.csv", index_col=0).loc["flat", "proposed_return_paper"] == 80.9
     verdicts = {num: v for num, _, v, _ in res["claims"]}
-    # one seed on a side: the point verdict, marked
-    assert verdicts[1] == "supported (only where measured; one seed)"  # uneven has no MPC and no hybrid
-    assert verdicts[2] == "supported (only where measured; one seed)"  # 40 > 20, 70 > 35; uneven hybrid not run
-    assert verdicts[3] == "supported (one seed)"  # velocity final w_tau 0.02 / 0.05, dash 0.4 (2 seeds)
-    assert verdicts[4] == "supported (one seed)"  # contact 0.6 vs flight (4 x 0.6 + 4 x 0.2) / 8
+    # one seed on a side: no interval, so unclear, with the way the means point
+    agree = "one seed: no interval; the means agree with the paper"
+    assert verdicts[1] == f"unclear (only where measured; {agree})"  # uneven has no MPC and no hybrid
+    assert verdicts[2] == f"unclear (only where measured; {agree})"  # 40 > 20, 70 > 35; uneven hybrid not run
+    assert verdicts[3] == f"unclear ({agree})"  # velocity final w_tau 0.02 / 0.05, dash 0.4 (2 seeds)
+    assert verdicts[4] == f"unclear ({agree})"  # contact 0.6 vs flight (4 x 0.6 + 4 x 0.2) / 8
     assert res["contact"]["mean_contact"] == pytest.approx(0.6)
     assert res["contact"]["mean_flight"] == pytest.approx(0.4)
-    assert verdicts[5] == "supported (one seed)"  # vx 1.0 -> 0.6, air 0.2 -> 0.15 (seed 1 only)
+    assert verdicts[5] == f"unclear ({agree})"  # vx 1.0 -> 0.6, air 0.2 -> 0.15 (seed 1 only)
     readme = (out / "README.md").read_text()
     assert "![" in readme and "fig6_no_torque_ablation.png" in readme
     # return, fall rate, real speed (— : the fixture's metrics.json predate the sanity figures)
@@ -248,11 +249,11 @@ def test_w_tau_claim_is_refuted_by_a_velocity_run_alone(tmp_path):
     _write_training(root / "velocity_flat_proposed" / "seed1", 0.2, 0.36)
     fw = R.final_weights(R.load_weights(root))
     verdict, text = R.claim_w_tau(fw, R.load_metrics(root))
-    assert verdict == "not supported (one seed)"
+    assert verdict == "unclear (only where measured; one seed: no interval; the means go against the paper)"
     assert "velocity flat 0.360" in text and "dash flat n/a" in text
     _write_training(root / "velocity_flat_proposed" / "seed1", 0.2, 0.05)
     verdict, _ = R.claim_w_tau(R.final_weights(R.load_weights(root)), R.load_metrics(root))
-    assert verdict == "supported (only where measured; one seed)"
+    assert verdict == "unclear (only where measured; one seed: no interval; the means agree with the paper)"
 
 
 def test_a_row_written_twice_by_an_interrupted_run_is_one_seed(tmp_path):

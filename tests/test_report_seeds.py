@@ -83,14 +83,23 @@ def test_proposed_beats_hybrid_verdict_follows_the_welch_interval(tmp_path, hybr
     assert "53.00 ± 8.96" in text and "Welch interval" in text
 
 
-def test_one_seed_a_side_keeps_the_point_verdict_marked_one_seed(tmp_path):
+def test_one_seed_a_side_is_unclear_and_says_which_way_the_means_point(tmp_path):
     root = tmp_path / "runs"
     _eval(root, "velocity_flat_proposed", 1, "none", mean_return=50.0)
     for seed, h in ((1, 40.0), (2, 45.0)):
         _eval(root, "velocity_flat_hybrid", seed, "none", mean_return=h)
     verdict, text = R.claim_proposed_beats_hybrid(R.load_metrics(root))
-    assert verdict == "supported (only where measured; one seed)"
+    assert verdict == "unclear (only where measured; one seed: no interval; the means agree with the paper)"
     assert "1 vs 2 seeds: no interval" in text
+
+
+def test_an_interval_against_the_paper_outweighs_one_seed_comparisons():
+    against = C.Comparison("not supported", False, "")
+    agree, disagree = C._no_interval("supported", ""), C._no_interval("not supported", "")
+    assert C.verdict([against, agree], 2) == "not supported"
+    assert C.verdict([agree, disagree], 2) == \
+        "unclear (one seed: no interval; the means partly agree with the paper)"
+    assert C.verdict([C.Comparison("unclear", False, ""), agree], 2) == "unclear"
 
 
 def test_a_claim_is_not_supported_if_any_comparison_is_and_unclear_beats_supported():

@@ -23,6 +23,10 @@ def test_collect_copies_finished_runs_skips_training_ones_and_keeps_every_robot_
     training = runs / "dash_flat_hybrid" / "seed1"
     for name in ("weights.csv", "model_650.pt"):
         _touch(training / name)
+    _touch(runs / "velocity_flat_hybrid" / "seed2" / ".hydra/config.yaml")  # just started: no checkpoint yet
+    later = runs / "velocity_uneven_hybrid" / "seed1"  # finished, sorted after the dash run
+    for name in ("summary.json", "training.csv", "policy.pt", "eval/none/metrics.json"):
+        _touch(later / name)
     mpc = runs / "velocity_flat_mpc" / "seed1"  # evaluated only: no summary, no checkpoints
     _touch(mpc / "eval/none/metrics.json")
 
@@ -34,7 +38,13 @@ def test_collect_copies_finished_runs_skips_training_ones_and_keeps_every_robot_
         "policy.pt", "summary.json", "weights.csv"]
     kept = pd.read_csv(got / "eval/none/traces.csv.gz")
     assert sorted(kept.robot) == list(range(64)) and list(kept.columns) == ["robot", "step", "w_torque"]
-    assert not (out / "runs" / "dash_flat_hybrid").exists()
+    assert not (out / "runs" / "dash_flat_hybrid").exists() and not (out / "runs" / "velocity_flat_hybrid").exists()
+    got = out / "runs" / "velocity_uneven_hybrid" / "seed1"
+    assert sorted(p.relative_to(got).as_posix() for p in got.rglob("*") if p.is_file()) == [
+        "eval/none/metrics.json", "policy.pt", "summary.json", "training.csv"]
+    before = (out / "runs" / "dash_flat_proposed" / "seed1" / "eval/none/traces.csv.gz").read_bytes()
+    reproduce.collect(runs, out)
+    assert (out / "runs" / "dash_flat_proposed" / "seed1" / "eval/none/traces.csv.gz").read_bytes() == before
     assert (out / "runs" / "velocity_flat_mpc" / "seed1" / "eval/none/metrics.json").exists()
 
 

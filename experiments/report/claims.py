@@ -6,8 +6,8 @@ policies, or a policy and the MPC's evaluation seeds), a paired t interval over 
 same policies under two protocols (claim 5), a one-sample t interval against a threshold
 (claims 3 and 4). It is 'supported' where the interval lies entirely on the paper's side of no
 effect, 'not supported' where it lies entirely on the other side, 'unclear' otherwise. With one
-seed on a side there is no interval: the comparison keeps the point verdict (the means'
-order) and the claim's verdict says '(one seed)'.
+seed on a side there is no interval, so the comparison is 'unclear'; it keeps the means' order
+(its point outcome), which the claim's verdict reports beside 'one seed'.
 
 A claim is 'not supported' if any comparison is; else 'unclear' if any is; else 'supported'
 ('only where measured' when some of its cells were not run).
@@ -42,16 +42,21 @@ METHOD = ("Verdicts rest on the spread over seeds: a 95% Welch t interval for th
           " seed groups (the MPC's seeds are its evaluation seeds), a paired t interval over seeds for the"
           " torque ablation of the same policies, a one-sample t interval against claim 3's and claim 4's"
           " thresholds. 'supported': the interval excludes no effect on the paper's side; 'not supported': it lies"
-          " entirely on the other side; 'unclear': it straddles no effect. With one seed on a side there is"
-          " no interval: the verdict is the point comparison of the means, marked '(one seed)'."
+          " entirely on the other side; 'unclear': it straddles no effect, or there is no interval (one seed on"
+          " a side), where the verdict says which way the means point."
           f" {marks.MARK}: the policy breaks a physics sanity bound (see the tables).")
 
 
 @dataclass(frozen=True)
 class Comparison:
     outcome: str      # 'supported', 'not supported' or 'unclear'
-    one_seed: bool    # no interval: a point verdict
+    one_seed: bool    # no interval (one seed on a side): outcome 'unclear'
     text: str
+    point: str | None = None  # without an interval: the means' order, 'supported' or 'not supported'
+
+
+def _no_interval(point: str, text: str) -> Comparison:
+    return Comparison("unclear", True, text, point)
 
 
 def _point(diff: float, direction: int, null: float) -> str:
@@ -72,9 +77,8 @@ def compare_groups(a, b, name: str, direction: int = +1, null: float = 0.0) -> C
     if iv.has_interval:
         out = interval_verdict(iv, null, direction)
         return Comparison(out, False, f"{name} {iv.mean:+.3f}, {_iv_text(iv, 'Welch')} ({out})")
-    out = _point(iv.mean, direction, null)
-    seeds = "one seed each" if len(a) == len(b) == 1 else f"{len(a)} vs {len(b)} seeds: no interval"
-    return Comparison(out, True, f"{name} {iv.mean:+.3f} ({seeds})")
+    seeds = "one seed each" if len(a) == len(b) == 1 else f"{len(a)} vs {len(b)} seeds"
+    return _no_interval(_point(iv.mean, direction, null), f"{name} {iv.mean:+.3f} ({seeds}: no interval)")
 
 
 def compare_to(values, name: str, threshold: float, direction: int) -> Comparison | None:
@@ -87,7 +91,7 @@ def compare_to(values, name: str, threshold: float, direction: int) -> Compariso
         out = interval_verdict(iv, threshold, direction)
         return Comparison(out, False, f"{name} {rel} {threshold:g}: 95% t interval "
                                       f"[{iv.lo:.3f}, {iv.hi:.3f}] ({out})")
-    return Comparison(_point(iv.mean, direction, threshold), True, f"{name} {rel} {threshold:g}: one seed")
+    return _no_interval(_point(iv.mean, direction, threshold), f"{name} {rel} {threshold:g}: one seed, no interval")
 
 
 def compare_paired(a: dict, b: dict, name: str, direction: int = +1) -> Comparison | None:
@@ -99,22 +103,25 @@ def compare_paired(a: dict, b: dict, name: str, direction: int = +1) -> Comparis
         out = interval_verdict(iv, 0.0, direction)
         return Comparison(out, False, f"{name} {iv.mean:+.3f}, {_iv_text(iv, 'paired t')} over seeds "
                                       f"{', '.join(map(str, common))} ({out})")
-    out = _point(iv.mean, direction, 0.0)
-    return Comparison(out, True, f"{name} {iv.mean:+.3f} (one seed)")
+    return _no_interval(_point(iv.mean, direction, 0.0), f"{name} {iv.mean:+.3f} (one seed: no interval)")
 
 
 def verdict(comps: list[Comparison | None], expected: int) -> str:
     comps = [c for c in comps if c is not None]
     if not comps:
         return "not measured"
-    bad = [c for c in comps if c.outcome == "not supported"]
-    if bad:
-        return "not supported" + (" (one seed)" if all(c.one_seed for c in bad) else "")
-    if any(c.outcome == "unclear" for c in comps):
+    where = ["only where measured"] if len(comps) < expected else []
+    if any(c.outcome == "not supported" for c in comps):
+        return "not supported"
+    if any(c.outcome == "unclear" and not c.one_seed for c in comps):
         return "unclear"
-    quals = (["only where measured"] if len(comps) < expected else []) + \
-        (["one seed"] if any(c.one_seed for c in comps) else [])
-    return "supported" + (f" ({'; '.join(quals)})" if quals else "")
+    if any(c.one_seed for c in comps):  # unclear for want of seeds: say which way the means point
+        points = {c.point if c.one_seed else c.outcome for c in comps}
+        way = ("the means agree with the paper" if points == {"supported"} else
+               "the means go against the paper" if points == {"not supported"} else
+               "the means partly agree with the paper")
+        return f"unclear ({'; '.join([*where, f'one seed: no interval; {way}'])})"
+    return "supported" + (f" ({where[0]})" if where else "")
 
 
 def _seeds(metrics, task, terrain, controller, key, protocol="none") -> tuple[pd.Series, pd.DataFrame]:
@@ -236,10 +243,11 @@ def claim_contact(traces) -> tuple[str, str, dict | None]:
     cmp = compare_to([v["ratio"] for v in per_seed.values()], "ratio", CONTACT_RATIO_MIN, +1)
     if len(per_seed) > 1:
         text += f"; contact mean higher in {higher} of {compared} robots; {cmp.text} ({criterion})"
-    out = cmp.outcome
-    if out == "supported" and not 2 * higher > compared:
-        out = "unclear" if not cmp.one_seed else "not supported"
-    return verdict([Comparison(out, cmp.one_seed, cmp.text)], 1), text, s
+    out, point = cmp.outcome, cmp.point
+    if not 2 * higher > compared:  # the majority of robots is half of the criterion
+        out = "unclear" if out == "supported" else out
+        point = "not supported" if cmp.one_seed else point
+    return verdict([Comparison(out, cmp.one_seed, cmp.text, point)], 1), text, s
 
 
 def claim_no_torque(metrics: pd.DataFrame) -> tuple[str, str]:
@@ -257,7 +265,7 @@ def claim_no_torque(metrics: pd.DataFrame) -> tuple[str, str]:
              for k, name in (("mean_vx", "vx"), ("mean_air_time", "air time"))]
     if any(c is None for c in comps):
         return "not measured", text
-    lower_v, lower_a = (c.outcome == "supported" for c in comps)
+    lower_v, lower_a = ((c.point if c.one_seed else c.outcome) == "supported" for c in comps)
     if all(c.one_seed for c in comps):
         text += f"; speed {'lower' if lower_v else 'not lower'}, air time {'lower' if lower_a else 'not lower'}"
     else:
