@@ -33,15 +33,16 @@ def build(runs_root: Path, out: Path, legacy_root: Path | None = None) -> dict:
     tr_abl = load_traces(runs_root, "dash", "flat", "proposed", "no_torque", seed=seed)
 
     figures = {}
+    of_seed = f" (training seed {seed}, the lowest with traces)" if seed is not None else ""
     specs = [
         ("fig3_w_pos.png", lambda p: F.plot_w_pos(weights, p), "w_pos over training",
          "no weights.csv with a joint_position column"),
         ("fig4_w_tau.png", lambda p: F.plot_w_tau(weights, p), "w_tau over training",
          "no proposed weights.csv with a torque column"),
         ("fig5_dash_torque_weight_contacts.png", lambda p: F.plot_torque_contacts(tr_none, p),
-         "dash torque weight and foot contacts", "no dash/flat/proposed eval/none traces.csv"),
+         "dash torque weight and foot contacts" + of_seed, "no dash/flat/proposed eval/none traces.csv"),
         ("fig6_no_torque_ablation.png", lambda p: F.plot_no_torque(tr_none, tr_abl, p),
-         "dash with vs without the torque path", "needs dash/flat/proposed traces of eval/none and eval/no_torque"),
+         "dash with vs without the torque path" + of_seed, "needs dash/flat/proposed traces of eval/none and eval/no_torque"),
         ("fig_action_std.png", lambda p: F.plot_action_std(load_training(runs_root), legacy, p),
          "exploration std over training, beside the earlier runs' final std", "no training.csv"),
     ]

@@ -131,7 +131,8 @@ def plot_no_torque(tr_none: pd.DataFrame, tr_abl: pd.DataFrame, path: Path) -> b
     a2.set_title("foot air-time distribution (all legs)", fontsize=10)
     a2.grid(alpha=0.3)
     a2.legend(fontsize=7, loc="best")
-    fig.suptitle("Fig. 6: dash, proposed policy with vs without the torque command")
+    seed = f", training seed {int(tr_none.seed.iloc[0])}" if "seed" in tr_none else ""
+    fig.suptitle(f"Fig. 6: dash, proposed policy with vs without the torque command{seed}")
     fig.tight_layout()
     fig.savefig(path, dpi=DPI)
     plt.close(fig)
