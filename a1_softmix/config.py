@@ -91,7 +91,8 @@ def group_options(group: str) -> list[str]:
 
 def controller_trainable(name: str) -> bool:
     """conf/controller/<name>.yaml's ``trainable`` (false: evaluated only, like the MPC)."""
-    return bool(OmegaConf.load(CONF_DIR / "controller" / f"{name}.yaml").get("trainable", True))
+    path = CONF_DIR / "controller" / f"{name}.yaml"
+    return bool(OmegaConf.load(path).get("trainable", True)) if path.is_file() else True
 
 
 def check_task_given(cfg) -> None:

@@ -67,6 +67,28 @@ def test_rerunning_a_finished_run_does_not_train_again(trained):
     assert "already trained" in r.stdout
 
 
+def test_a_final_checkpoint_without_its_summary_is_exported_not_trained_again(trained, tmp_path):
+    """A run killed between its last save and its summary: the rerun exports and summarises."""
+    import shutil
+
+    cwd = tmp_path / "copy"
+    shutil.copytree(trained, cwd)
+    d = _run_dir(cwd)
+    rows = (d / "training.csv").read_text()
+    (d / "summary.json").unlink()
+    (d / "policy.pt").unlink()
+    r = run_module("a1_softmix.train", "+task=velocity", *SMOKE, "train.max_iterations=2", cwd=cwd)
+    assert r.returncode == 0, r.stderr[-2000:]
+    assert "model_1.pt is the last iteration: exporting it" in r.stdout
+    assert (d / "policy.pt").exists() and not (d / "model_2.pt").exists()
+    assert (d / "training.csv").read_text() == rows  # no row dropped, none added
+    summary = json.loads((d / "summary.json").read_text())
+    import pandas as pd
+
+    assert summary["iterations"] == 2
+    assert summary["final_mean_reward"] == pytest.approx(pd.read_csv(d / "training.csv").mean_reward.iloc[-1], abs=1e-3)
+
+
 def test_longer_run_resumes_from_the_last_checkpoint(trained):
     r = run_module("a1_softmix.train", "+task=velocity", *SMOKE, "train.max_iterations=3", cwd=trained)
     assert r.returncode == 0, r.stderr[-2000:]

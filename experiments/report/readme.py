@@ -92,8 +92,9 @@ def disagreements(t3: pd.DataFrame, t4: pd.DataFrame, claims: list[tuple[str, st
                                f"{r[q + '_paper']:.3f}")
     for num, title, verdict in claims:
         if verdict.startswith("not supported"):
-            out.append(f"claim ({num}) \"{title}\" is not supported by our runs"
-                       + (" (one seed)" if "one seed" in verdict else ""))
+            out.append(f"claim ({num}) \"{title}\" is not supported by our runs")
+        elif "go against" in verdict or "partly agree" in verdict:  # one seed: no interval yet
+            out.append(f"claim ({num}) \"{title}\": {verdict}")
     return out
 
 
