@@ -158,12 +158,11 @@ def main(cfg) -> dict | None:
                 runner.current_learning_iteration += 1  # model_<it>.pt holds iteration it's update
                 print(f"resumed from {ckpt} at iteration {runner.current_learning_iteration}")
         env.step_count = runner.current_learning_iteration * cfg.train.num_steps_per_env
-        if not finished:  # the writers drop the rows past the checkpoint; a finished run keeps all
-            runner.logger.csv = TrainingCSV(run_dir / "training.csv", runner.current_learning_iteration)
-            env.on_step = WeightsCSV(run_dir / "weights.csv", weight_names, cfg.train.weights_every_steps,
-                                     env.step_count)
         try:
-            if not finished:
+            if not finished:  # the writers drop the rows past the checkpoint; a finished run keeps all
+                runner.logger.csv = TrainingCSV(run_dir / "training.csv", runner.current_learning_iteration)
+                env.on_step = WeightsCSV(run_dir / "weights.csv", weight_names, cfg.train.weights_every_steps,
+                                         env.step_count)
                 runner.learn_with_bar(cfg.train.max_iterations)
         except KeyboardInterrupt:
             path = runner.save_last_done(run_dir)  # further signals are ignored from here on (interrupt_once)

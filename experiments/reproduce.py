@@ -21,6 +21,7 @@ import pandas as pd
 
 from a1_softmix.config import controller_trainable
 from a1_softmix.runner import training_csv_from_tensorboard
+from experiments.report.runs import parse_run_name
 from experiments.report.traces import COLUMNS as TRACE_COLUMNS
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -92,7 +93,8 @@ def collect(runs: Path, out: Path) -> None:
     """Copy what a reader needs (no logs, no checkpoints) from runs/ into out/runs/."""
     keep = ("summary.json", "weights.csv", "training.csv", "policy.pt")
     for run in sorted(runs.glob("*/seed*")):
-        if not (run / "summary.json").exists() and controller_trainable(run.parent.name.split("_", 2)[2]):
+        name = parse_run_name(run.parent.name)
+        if not (run / "summary.json").exists() and (name is None or controller_trainable(name[2])):
             continue  # still training (or just started): only finished runs belong in results/
         dst = out / "runs" / run.parent.name / run.name
         if not (run / "training.csv").exists():

@@ -54,6 +54,11 @@ class Comparison:
     text: str
     point: str | None = None  # without an interval: the means' order, 'supported' or 'not supported'
 
+    @property
+    def way(self) -> str:
+        """Which way the evidence points: the interval's outcome, or without one the means' order."""
+        return self.point if self.one_seed else self.outcome
+
 
 def _no_interval(point: str, text: str) -> Comparison:
     return Comparison("unclear", True, text, point)
@@ -116,7 +121,7 @@ def verdict(comps: list[Comparison | None], expected: int) -> str:
     if any(c.outcome == "unclear" and not c.one_seed for c in comps):
         return "unclear"
     if any(c.one_seed for c in comps):  # unclear for want of seeds: say which way the means point
-        points = {c.point if c.one_seed else c.outcome for c in comps}
+        points = {c.way for c in comps}
         way = ("the means agree with the paper" if points == {"supported"} else
                "the means go against the paper" if points == {"not supported"} else
                "the means partly agree with the paper")
@@ -265,7 +270,7 @@ def claim_no_torque(metrics: pd.DataFrame) -> tuple[str, str]:
              for k, name in (("mean_vx", "vx"), ("mean_air_time", "air time"))]
     if any(c is None for c in comps):
         return "not measured", text
-    lower_v, lower_a = ((c.point if c.one_seed else c.outcome) == "supported" for c in comps)
+    lower_v, lower_a = (c.way == "supported" for c in comps)
     if all(c.one_seed for c in comps):
         text += f"; speed {'lower' if lower_v else 'not lower'}, air time {'lower' if lower_a else 'not lower'}"
     else:
