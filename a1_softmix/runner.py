@@ -88,11 +88,22 @@ class Runner(OnPolicyRunner):
         # The state after the last iteration this session finished, for an interrupt: the live
         # networks may be halfway through the next update, and current_learning_iteration names
         # the resumed iteration before that iteration has run.
-        self.last_done: tuple[int, dict] | None = None
+        self.last_done: tuple[int, dict, dict] | None = None
         self.logger.after_iteration = self._keep_last_done
 
     def _keep_last_done(self, it: int) -> None:
-        self.last_done = (it, copy.deepcopy(self.alg.save()))  # ~2 MB of tensors: about 1 ms
+        # ~2 MB of tensors: about 1 ms
+        self.last_done = (it, copy.deepcopy(self.alg.save()), self._episode_stats())
+
+    def _episode_stats(self) -> dict:
+        """The logger's last 100 finished episodes (return, length in policy steps).
+
+        Kept in the checkpoint because a resumed run resets every robot: for the first
+        episode length of iterations only its early falls finish, and a mean over those
+        alone (the logged reward, the summary's final_mean_reward) would read as a collapse.
+        """
+        return {"rewards": list(getattr(self.logger, "rewbuffer", [])),
+                "lengths": list(getattr(self.logger, "lenbuffer", []))}
 
     @property
     def wall_s_total(self) -> float:
@@ -134,23 +145,24 @@ class Runner(OnPolicyRunner):
         The temp name does not match ``model_<it>.pt``. The logger (an upload, for wandb)
         sees only the final path.
         """
-        self._write(path, self.alg.save(), self.current_learning_iteration, infos)
+        self._write(path, self.alg.save(), self.current_learning_iteration, self._episode_stats(), infos)
 
     def save_last_done(self, run_dir: Path) -> Path | None:
         """On an interrupt: write the state after the last iteration this session finished as
         ``model_<it>.pt``; None when none finished (the checkpoint it resumed from is the latest)."""
         if self.last_done is None:
             return None
-        it, state = self.last_done
+        it, state, episodes = self.last_done
         path = Path(run_dir) / f"model_{it}.pt"
-        self._write(str(path), state, it)
+        self._write(str(path), state, it, episodes)
         return path
 
-    def _write(self, path: str, state: dict, it: int, infos: dict | None = None) -> None:
+    def _write(self, path: str, state: dict, it: int, episodes: dict, infos: dict | None = None) -> None:
         saved = dict(state)
         saved["iter"] = it
         saved["infos"] = {**(infos or {}), "wall_s_total": self.wall_s_total, "commits": self.commits,
-                          "recipe": getattr(self, "recipe", None), "setup": getattr(self, "setup", None)}
+                          "recipe": getattr(self, "recipe", None), "setup": getattr(self, "setup", None),
+                          "episode_stats": episodes}
         tmp = f"{path}.tmp"
         try:
             torch.save(saved, tmp)
@@ -164,6 +176,9 @@ class Runner(OnPolicyRunner):
         infos = super().load(path, *args, **kwargs) or {}
         self.wall_s_before = float(infos.get("wall_s_total", 0.0))
         self.commits = list(infos.get("commits", [])) + self.commits
+        episodes = infos.get("episode_stats") or {}  # absent in checkpoints written before it was kept
+        self.logger.rewbuffer.extend(episodes.get("rewards", []))
+        self.logger.lenbuffer.extend(episodes.get("lengths", []))
         self._t0 = time.time()
         return infos
 

@@ -5,9 +5,12 @@ from __future__ import annotations
 import os
 import signal
 import time
+from collections import deque
 
 import pytest
 import torch
+
+from rsl_rl.runners import OnPolicyRunner
 
 from a1_softmix.runner import Runner, checkpoints, interrupt_once
 
@@ -23,6 +26,7 @@ class _Alg:
 class _Logger:
     def __init__(self):
         self.saved = []
+        self.rewbuffer, self.lenbuffer = deque(maxlen=100), deque(maxlen=100)  # as rsl-rl's Logger
 
     def save_model(self, path, it):
         self.saved.append((path, it))
@@ -100,3 +104,34 @@ def test_an_interrupt_saves_the_last_finished_iteration_under_its_own_number(tmp
 def test_an_interrupt_before_any_iteration_finished_saves_nothing(tmp_path):
     assert _runner(5).save_last_done(tmp_path) is None
     assert list(tmp_path.iterdir()) == []
+
+
+def test_a_resume_keeps_the_last_hundred_episodes_of_the_iteration_it_resumes(tmp_path, monkeypatch):
+    """A resume resets every robot, so its first finished episodes are early falls: the logged
+    mean (and final_mean_reward) must still average the 100 episodes before the interrupt."""
+    r = _runner(6)
+    r.logger.rewbuffer.extend([50.0] * 99 + [48.0])
+    r.logger.lenbuffer.extend([1000] * 100)
+    r._keep_last_done(7)
+    r.logger.rewbuffer.append(1.0)  # an episode of iteration 8, which is redone on resume
+    path = r.save_last_done(tmp_path)
+
+    monkeypatch.setattr(OnPolicyRunner, "load", lambda self, p, *a, **k: torch.load(p, weights_only=False)["infos"])
+    resumed = _runner(0)
+    resumed.load(str(path))
+    assert list(resumed.logger.rewbuffer) == [50.0] * 99 + [48.0]
+    assert list(resumed.logger.lenbuffer) == [1000] * 100
+    resumed.logger.rewbuffer.append(2.0)  # the first early fall after the resume
+    assert sum(resumed.logger.rewbuffer) / 100 == pytest.approx((98 * 50.0 + 48.0 + 2.0) / 100)
+
+
+def test_a_checkpoint_without_episode_stats_still_resumes(tmp_path, monkeypatch):
+    r = _runner(3)
+    r.save(str(tmp_path / "model_3.pt"))
+    saved = torch.load(tmp_path / "model_3.pt", weights_only=False)
+    del saved["infos"]["episode_stats"]  # as written before they were kept
+    torch.save(saved, tmp_path / "model_3.pt")
+    monkeypatch.setattr(OnPolicyRunner, "load", lambda self, p, *a, **k: torch.load(p, weights_only=False)["infos"])
+    resumed = _runner(0)
+    resumed.load(str(tmp_path / "model_3.pt"))
+    assert len(resumed.logger.rewbuffer) == 0 and resumed.wall_s_before >= 12.5
