@@ -162,7 +162,7 @@ def test_build_writes_tables_figures_readme(runs, tmp_path):
     assert "![" in readme and "fig6_no_torque_ablation.png" in readme
     # return, fall rate, real speed (— : the fixture's metrics.json predate the sanity figures)
     assert "| flat | 40.00 / 55.53 | 0.250 | — | 20.00 / 39.58 | 0.500 | — | 50.00 / 64.36 | 0.000 | — |" in readme
-    assert "1.000 ± 0.000 -> 0.600 m/s" in readme  # two seeds of vx 1.0 with, one without
+    assert "mean vx 1.000 -> 0.600 m/s" in readme  # two seeds with, one without: quoted over the common one
 
 
 def test_readme_keeps_setup_tables_figures_claims_and_the_run_lists_go_to_runs_md(runs, tmp_path):
@@ -337,3 +337,27 @@ def test_cells_beyond_the_papers_tables_get_their_own_table_and_readme_section(r
     R.build(runs, out)
     assert (out / "table_extra.csv").exists()
     assert "| velocity / flat / joint_pd | 43.00 ± 25.41 |" in (out / "README.md").read_text()
+
+
+def test_disagreements_list_the_ratios_and_the_claims_whose_means_point_elsewhere_not_absolute_returns():
+    from experiments.report.readme import disagreements
+    t3 = pd.DataFrame({"proposed_return": [57.4], "proposed_return_paper": [55.53], "hybrid_return": [56.5],
+                       "hybrid_return_paper": [39.58], "mpc_return": ["not run"], "mpc_return_paper": [64.36],
+                       "proposed_over_mpc": ["not run"], "proposed_over_mpc_paper": [0.863],
+                       "hybrid_over_proposed": [0.983], "hybrid_over_proposed_paper": [0.713]}, index=["flat"])
+    t4 = pd.DataFrame({"proposed_over_hybrid": ["not run"], "proposed_over_hybrid_paper": [2.269]}, index=["flat"])
+    claims = [("1", "MPC is best", "unclear (an interval straddles no effect; the means partly agree with the "
+                                   "paper (1 of 4 comparisons))"),
+              ("2", "proposed beats hybrid", "unclear (one seed: no interval; the means agree with the paper)"),
+              ("3", "w_tau", "not supported")]
+    out = disagreements(t3, t4, claims)
+    assert out == ["Table III flat hybrid/proposed: 0.983 vs the paper's 0.713",
+                   "claim (1) \"MPC is best\": " + claims[0][2],
+                   "claim (3) \"w_tau\" is not supported by our runs"]
+
+
+def test_training_wall_time_falls_back_to_the_one_session_of_an_old_summary():
+    from experiments.report.readme import wall_s
+    s = pd.DataFrame({"wall_s_total": [3600.0, float("nan")], "wall_s_this_session": [1800.0, 1200.0]})
+    assert wall_s(s).tolist() == [3600.0, 1200.0]
+    assert wall_s(pd.DataFrame({"wall_s_this_session": [5.0]})).tolist() == [5.0]

@@ -71,7 +71,8 @@ def test_paired_interval_uses_only_the_seeds_both_sides_have():
 @pytest.mark.parametrize("hybrid, expected", [
     ((40.0, 41.0, 45.0), "supported (only where measured)"),   # diff 11 ± 7.43: [3.57, 18.43] > 0
     ((60.0, 61.0, 65.0), "not supported"),                     # diff -11 ± 7.43: entirely below 0
-    ((49.0, 55.0, 58.0), "unclear"),                           # diff -1, var 13 vs 21: straddles 0
+    ((49.0, 55.0, 58.0),                                        # diff -1, var 13 vs 21: straddles 0
+     "unclear (only where measured; an interval straddles no effect; the means go against the paper)"),
 ])
 def test_proposed_beats_hybrid_verdict_follows_the_welch_interval(tmp_path, hybrid, expected):
     root = tmp_path / "runs"
@@ -94,19 +95,32 @@ def test_one_seed_a_side_is_unclear_and_says_which_way_the_means_point(tmp_path)
 
 
 def test_an_interval_against_the_paper_outweighs_one_seed_comparisons():
-    against = C.Comparison("not supported", False, "")
+    against = C.Comparison("not supported", False, "", "not supported")
     agree, disagree = C._no_interval("supported", ""), C._no_interval("not supported", "")
     assert C.verdict([against, agree], 2) == "not supported"
     assert C.verdict([agree, disagree], 2) == \
-        "unclear (one seed: no interval; the means partly agree with the paper)"
-    assert C.verdict([C.Comparison("unclear", False, ""), agree], 2) == "unclear"
+        "unclear (one seed: no interval; the means partly agree with the paper (1 of 2 comparisons))"
+
+
+def test_an_unclear_verdict_says_which_way_the_means_point_with_or_without_an_interval():
+    straddle_against = C.Comparison("unclear", False, "", "not supported")  # interval across 0, mean below
+    agree, disagree = C._no_interval("supported", ""), C._no_interval("not supported", "")
+    assert C.verdict([straddle_against, disagree, disagree, agree], 4) == (
+        "unclear (an interval straddles no effect; one seed: no interval; "
+        "the means partly agree with the paper (1 of 4 comparisons))")
+    assert C.verdict([straddle_against], 1) == \
+        "unclear (an interval straddles no effect; the means go against the paper)"
+    supported = C.Comparison("supported", False, "", "supported")
+    assert C.verdict([supported, C.Comparison("unclear", False, "", "supported")], 2) == \
+        "unclear (an interval straddles no effect; the means agree with the paper)"
 
 
 def test_a_claim_is_not_supported_if_any_comparison_is_and_unclear_beats_supported():
-    ok, bad, unsure = (C.Comparison("supported", False, ""), C.Comparison("not supported", False, ""),
-                       C.Comparison("unclear", False, ""))
+    ok, bad, unsure = (C.Comparison("supported", False, "", "supported"),
+                       C.Comparison("not supported", False, "", "not supported"),
+                       C.Comparison("unclear", False, "", "supported"))
     assert C.verdict([ok, ok], 2) == "supported"
-    assert C.verdict([ok, unsure], 2) == "unclear"
+    assert C.verdict([ok, unsure], 2).startswith("unclear (an interval straddles no effect")
     assert C.verdict([ok, unsure, bad], 3) == "not supported"
     assert C.verdict([ok, None], 2) == "supported (only where measured)"
     assert C.verdict([None], 1) == "not measured"
@@ -120,7 +134,7 @@ def test_no_torque_claim_pairs_the_seeds_of_the_same_policies(tmp_path):
         _eval(root, "dash_flat_proposed", seed, "none", mean_vx=vx, mean_air_time=air)
         _eval(root, "dash_flat_proposed", seed, "no_torque", mean_vx=vx0, mean_air_time=air0, ablation="no_torque")
     verdict, text = R.claim_no_torque(R.load_metrics(root))
-    assert verdict == "unclear"
+    assert verdict == "unclear (an interval straddles no effect; the means partly agree with the paper (1 of 2 comparisons))"
     assert "95% paired t interval" in text and "over seeds 1, 2, 3 (unclear)" in text
 
 

@@ -4,9 +4,9 @@
 
 Inputs (one directory per run under --runs): ``<task>_<terrain>_<controller>/seed<seed>/``
 with summary.json and weights.csv from training and ``eval/<tag>/`` (metrics.json,
-episodes.csv, traces.csv) from evaluation; ``<tag>`` is ``none`` (plain protocol) or
-``no_torque`` (torque path removed). The MPC has eval directories only; its seeds are its
-evaluation seeds.
+episodes.csv, traces.csv) from evaluation; ``<tag>`` names the protocol, ``none`` (plain)
+or ``no_torque`` (torque path removed), then any command and non-default eval seed (runs.py).
+The MPC has eval directories only; its seeds are its evaluation seeds.
 
 Outputs in --out: table3.csv/.md, table3_seeds.csv, table4.csv/.md, table4_seeds.csv, table_extra.csv/.md
 (cells beyond the paper's tables, as the joint-PD baseline, when run),

@@ -6,11 +6,12 @@ policies, or a policy and the MPC's evaluation seeds), a paired t interval over 
 same policies under two protocols (claim 5), a one-sample t interval against a threshold
 (claims 3 and 4). It is 'supported' where the interval lies entirely on the paper's side of no
 effect, 'not supported' where it lies entirely on the other side, 'unclear' otherwise. With one
-seed on a side there is no interval, so the comparison is 'unclear'; it keeps the means' order
-(its point outcome), which the claim's verdict reports beside 'one seed'.
+seed on a side there is no interval, so the comparison is 'unclear'. Every comparison keeps the
+means' order (its point outcome).
 
-A claim is 'not supported' if any comparison is; else 'unclear' if any is; else 'supported'
-('only where measured' when some of its cells were not run).
+A claim is 'not supported' if any comparison is; else 'unclear' if any is, and then the verdict
+says which way the means point, in how many of its comparisons; else 'supported' ('only where
+measured' when some of its cells were not run).
 """
 
 from __future__ import annotations
@@ -52,12 +53,12 @@ class Comparison:
     outcome: str      # 'supported', 'not supported' or 'unclear'
     one_seed: bool    # no interval (one seed on a side): outcome 'unclear'
     text: str
-    point: str | None = None  # without an interval: the means' order, 'supported' or 'not supported'
+    point: str        # the means' order: 'supported' or 'not supported'
 
     @property
     def way(self) -> str:
-        """Which way the evidence points: the interval's outcome, or without one the means' order."""
-        return self.point if self.one_seed else self.outcome
+        """Which way the evidence points: the interval's outcome where it decides, else the means' order."""
+        return self.point if self.outcome == "unclear" else self.outcome
 
 
 def _no_interval(point: str, text: str) -> Comparison:
@@ -81,7 +82,8 @@ def compare_groups(a, b, name: str, direction: int = +1, null: float = 0.0) -> C
     iv = welch_interval(a, b)
     if iv.has_interval:
         out = interval_verdict(iv, null, direction)
-        return Comparison(out, False, f"{name} {iv.mean:+.3f}, {_iv_text(iv, 'Welch')} ({out})")
+        return Comparison(out, False, f"{name} {iv.mean:+.3f}, {_iv_text(iv, 'Welch')} ({out})",
+                          _point(iv.mean, direction, null))
     seeds = "one seed each" if len(a) == len(b) == 1 else f"{len(a)} vs {len(b)} seeds"
     return _no_interval(_point(iv.mean, direction, null), f"{name} {iv.mean:+.3f} ({seeds}: no interval)")
 
@@ -95,7 +97,7 @@ def compare_to(values, name: str, threshold: float, direction: int) -> Compariso
     if iv.has_interval:
         out = interval_verdict(iv, threshold, direction)
         return Comparison(out, False, f"{name} {rel} {threshold:g}: 95% t interval "
-                                      f"[{iv.lo:.3f}, {iv.hi:.3f}] ({out})")
+                                      f"[{iv.lo:.3f}, {iv.hi:.3f}] ({out})", _point(iv.mean, direction, threshold))
     return _no_interval(_point(iv.mean, direction, threshold), f"{name} {rel} {threshold:g}: one seed, no interval")
 
 
@@ -107,7 +109,7 @@ def compare_paired(a: dict, b: dict, name: str, direction: int = +1) -> Comparis
     if iv.has_interval:
         out = interval_verdict(iv, 0.0, direction)
         return Comparison(out, False, f"{name} {iv.mean:+.3f}, {_iv_text(iv, 'paired t')} over seeds "
-                                      f"{', '.join(map(str, common))} ({out})")
+                                      f"{', '.join(map(str, common))} ({out})", _point(iv.mean, direction, 0.0))
     return _no_interval(_point(iv.mean, direction, 0.0), f"{name} {iv.mean:+.3f} (one seed: no interval)")
 
 
@@ -118,15 +120,17 @@ def verdict(comps: list[Comparison | None], expected: int) -> str:
     where = ["only where measured"] if len(comps) < expected else []
     if any(c.outcome == "not supported" for c in comps):
         return "not supported"
-    if any(c.outcome == "unclear" and not c.one_seed for c in comps):
-        return "unclear"
-    if any(c.one_seed for c in comps):  # unclear for want of seeds: say which way the means point
-        points = {c.way for c in comps}
-        way = ("the means agree with the paper" if points == {"supported"} else
-               "the means go against the paper" if points == {"not supported"} else
-               "the means partly agree with the paper")
-        return f"unclear ({'; '.join([*where, f'one seed: no interval; {way}'])})"
-    return "supported" + (f" ({where[0]})" if where else "")
+    if all(c.outcome == "supported" for c in comps):
+        return "supported" + (f" ({where[0]})" if where else "")
+    # unclear: say why, and which way the evidence points
+    why = where + (["an interval straddles no effect"] if any(c.outcome == "unclear" and not c.one_seed
+                                                               for c in comps) else [])
+    why += ["one seed: no interval"] if any(c.one_seed for c in comps) else []
+    agree = sum(c.way == "supported" for c in comps)
+    way = ("the means agree with the paper" if agree == len(comps) else
+           "the means go against the paper" if agree == 0 else
+           f"the means partly agree with the paper ({agree} of {len(comps)} comparisons)")
+    return f"unclear ({'; '.join([*why, way])})"
 
 
 def _seeds(metrics, task, terrain, controller, key, protocol="none") -> tuple[pd.Series, pd.DataFrame]:
@@ -173,6 +177,7 @@ def claim_mpc_best(metrics: pd.DataFrame) -> tuple[str, str]:
         rmse = {c: _quote(*_seeds(metrics, "velocity", t, c, "vx_rmse"), digits=3)
                 for c in ("mpc", "proposed", "hybrid")}
         parts[i] += f"; vx RMSE MPC {rmse['mpc']} m/s vs proposed {rmse['proposed']}, hybrid {rmse['hybrid']}"
+    parts[-1] += " (criterion: the return, as in the paper's Table III; the RMSE is quoted, not tested)"
     return verdict(comps, 2 * len(TERRAINS)), "; ".join(parts)
 
 
@@ -251,17 +256,21 @@ def claim_contact(traces) -> tuple[str, str, dict | None]:
     out, point = cmp.outcome, cmp.point
     if not 2 * higher > compared:  # the majority of robots is half of the criterion
         out = "unclear" if out == "supported" else out
-        point = "not supported" if cmp.one_seed else point
+        point = "not supported"
     return verdict([Comparison(out, cmp.one_seed, cmp.text, point)], 1), text, s
 
 
 def claim_no_torque(metrics: pd.DataFrame) -> tuple[str, str]:
     """(5) removing the torque path lowers the dash's mean forward speed and mean air time."""
-    vals, quoted = {}, {}
+    vals, tables, quoted = {}, {}, {}
     for tag in ("none", "no_torque"):
         for k in ("mean_vx", "mean_air_time"):
-            v, st = _seeds(metrics, "dash", "flat", "proposed", k, tag)
-            vals[(tag, k)], quoted[(tag, k)] = v, (_quote(v, st, 3) if len(v) else "n/a")
+            vals[(tag, k)], tables[(tag, k)] = _seeds(metrics, "dash", "flat", "proposed", k, tag)
+    for k in ("mean_vx", "mean_air_time"):  # quoted over the seeds the paired interval uses
+        common = sorted(set(vals[("none", k)].index) & set(vals[("no_torque", k)].index))
+        for tag in ("none", "no_torque"):
+            v, st = vals[(tag, k)].loc[common], tables[(tag, k)]
+            quoted[(tag, k)] = _quote(v, st[st.unit.isin(common)], 3) if len(v) else "n/a"
     text = (f"mean vx {quoted[('none', 'mean_vx')]} -> {quoted[('no_torque', 'mean_vx')]} m/s, "
             f"mean air time {quoted[('none', 'mean_air_time')]} -> "
             f"{quoted[('no_torque', 'mean_air_time')]} s (with -> without torque)")

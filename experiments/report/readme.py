@@ -27,14 +27,23 @@ def _sanity_cell(r: dict) -> str:
         f"{k} {fmt(r.get(k, float('nan')))} > {marks.BOUNDS[k]:g}" if k in marks.BOUNDS else k for k in broken)
 
 
+def wall_s(summaries: pd.DataFrame) -> pd.Series:
+    """Each run's training wall time [s]: every session (wall_s_total), or for a run whose
+    summary.json predates that key, its one session."""
+    def col(k: str) -> pd.Series:
+        return pd.to_numeric(summaries.get(k, pd.Series(index=summaries.index, dtype=float)), errors="coerce")
+    return col("wall_s_total").combine_first(col("wall_s_this_session"))
+
+
 def runs_markdown(summaries: pd.DataFrame, metrics: pd.DataFrame) -> str:
     out = []
     if not summaries.empty:
         rows = []
+        summaries = summaries.assign(_wall_s=wall_s(summaries))
         for r in summaries.sort_values(["task", "terrain", "controller", "seed"]).to_dict("records"):
             rows.append([run_label(r["task"], r["terrain"], r["controller"]), str(r["seed"]),
                          str(r.get("scale", "n/a")), str(r.get("num_envs", "n/a")),
-                         str(r.get("iterations", "n/a")), fmt(r.get("wall_s_total", r.get("wall_s_this_session")), 1),
+                         str(r.get("iterations", "n/a")), fmt(r["_wall_s"], 1),
                          fmt(r.get("final_mean_reward")), str(r.get("commit", "n/a"))])
         out.append("Training runs (summary.json; wall time summed over every session of the run, resumes included):\n\n"
                    + md_table(["run", "seed", "scale", "robots", "iterations", "wall [s]", "final mean reward",
@@ -76,24 +85,21 @@ def _marked(r: dict, c: str) -> str:
 
 
 def disagreements(t3: pd.DataFrame, t4: pd.DataFrame, claims: list[tuple[str, str, str]]) -> list[str]:
+    """The unit-free ratios beside the paper's (absolute returns are not comparable: the paper
+    gives no units), and every claim our runs do not support or whose means point elsewhere."""
     out = []
-    for name, t, ctrls, ratios in (("Table III", t3, T3_CONTROLLERS, ("proposed_over_mpc", "hybrid_over_proposed")),
-                                   ("Table IV", t4, ("proposed", "hybrid"), ("proposed_over_hybrid",))):
+    for name, t, ratios in (("Table III", t3, ("proposed_over_mpc", "hybrid_over_proposed")),
+                            ("Table IV", t4, ("proposed_over_hybrid",))):
         for terrain, r in t.to_dict("index").items():
-            for c in ctrls:
-                ours = r[f"{c}_return"]
-                if not isinstance(ours, str):
-                    out.append(f"{name} {terrain} {c}: return {ours:.2f} vs the paper's "
-                               f"{r[f'{c}_return_paper']:.2f} (ratio {ours / r[f'{c}_return_paper']:.3f})"
-                               + _marked(r, c))
             for q in ratios:
                 if not isinstance(r[q], str):
+                    marked = "".join(sorted({_marked(r, c) for c in q.split("_over_")}))
                     out.append(f"{name} {terrain} {q.replace('_over_', '/')}: {r[q]:.3f} vs the paper's "
-                               f"{r[q + '_paper']:.3f}")
+                               f"{r[q + '_paper']:.3f}{marked}")
     for num, title, verdict in claims:
         if verdict.startswith("not supported"):
             out.append(f"claim ({num}) \"{title}\" is not supported by our runs")
-        elif "go against" in verdict or "partly agree" in verdict:  # one seed: no interval yet
+        elif "go against" in verdict or "partly agree" in verdict:
             out.append(f"claim ({num}) \"{title}\": {verdict}")
     return out
 
@@ -166,8 +172,7 @@ def write_readme(out: Path, runs_root: Path, summaries, metrics, t3, t4, figures
     commits = sorted({str(c) for c in pd.concat([summaries.get("commit", pd.Series(dtype=str)),
                                                   metrics.get("commit", pd.Series(dtype=str))]).dropna()})
     run_cpus = sorted({int(c) for c in summaries.get("cpu_count", pd.Series(dtype=float)).dropna()})
-    wall_key = "wall_s_total" if "wall_s_total" in summaries else "wall_s_this_session"
-    wall = pd.to_numeric(summaries.get(wall_key, pd.Series(dtype=float)), errors="coerce").dropna()
+    wall = wall_s(summaries).dropna()
     lines = [
         "# Results",
         "",
@@ -207,7 +212,9 @@ def write_readme(out: Path, runs_root: Path, summaries, metrics, t3, t4, figures
               "## The paper's claims", "", METHOD, ""]
     for num, title, verdict, text in claims:
         lines.append(f"{num}. **{title}: {verdict}.** {text}.")
-    lines += ["", "## Where ours disagrees with the paper", ""]
+    lines += ["", "## Where ours disagrees with the paper", "",
+              "The unit-free ratios beside the paper's (its returns have no stated units), and every claim"
+              " our runs do not support or whose means do not all point the paper's way.", ""]
     dis = disagreements(t3, t4, [(c[0], c[1], c[2]) for c in claims])
     lines += [f"- {d}" for d in dis] if dis else ["- nothing measured to compare."]
     text = "\n".join(lines) + "\n"

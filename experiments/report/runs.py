@@ -3,7 +3,7 @@
     <runs>/<task>_<terrain>_<controller>/seed<N>/summary.json, weights.csv   (training)
     <runs>/<task>_<terrain>_<controller>/seed<N>/eval/<tag>/metrics.json, traces.csv   (evaluation)
 
-``<tag>`` is evaluate.py's ``<ablation>[_cmd<vx>_<vy>_<wz>]``. The evaluation's protocol is
+``<tag>`` is evaluate.py's ``<ablation>[_cmd<vx>_<vy>_<wz>][_seed<eval seed>]``. The evaluation's protocol is
 read from metrics.json itself (its ablation and command, named the way evaluate.py names the
 directory), so an evaluation written under another directory name still lands in its cell.
 
