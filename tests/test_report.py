@@ -141,7 +141,7 @@ def test_contact_vs_flight_hand_made():
 def test_build_writes_tables_figures_readme(runs, tmp_path):
     out = tmp_path / "results"
     res = R.build(runs, out)
-    for name in ("fig3_w_pos.png", "fig4_w_tau.png", "fig5_dash_torque_weight_contacts.png",
+    for name in ("fig_tables.png", "fig3_w_pos.png", "fig4_w_tau.png", "fig5_dash_torque_weight_contacts.png",
                  "fig6_no_torque_ablation.png"):
         assert (out / name).read_bytes()[:8] == PNG, name
         assert res["figures"][name][0]
@@ -361,3 +361,9 @@ def test_training_wall_time_falls_back_to_the_one_session_of_an_old_summary():
     s = pd.DataFrame({"wall_s_total": [3600.0, float("nan")], "wall_s_this_session": [1800.0, 1200.0]})
     assert wall_s(s).tolist() == [3600.0, 1200.0]
     assert wall_s(pd.DataFrame({"wall_s_this_session": [5.0]})).tolist() == [5.0]
+
+
+def test_the_tables_figure_is_skipped_without_evaluations(tmp_path):
+    from experiments.report import figures as F
+    assert F.plot_tables(pd.DataFrame(), pd.DataFrame(), pd.DataFrame(), tmp_path / "t.png") is False
+    assert not (tmp_path / "t.png").exists()

@@ -35,6 +35,9 @@ def build(runs_root: Path, out: Path, legacy_root: Path | None = None) -> dict:
     figures = {}
     of_seed = f" (training seed {seed}, the lowest with traces)" if seed is not None else ""
     specs = [
+        ("fig_tables.png", lambda p: F.plot_tables(metrics, t3, t4, p),
+         "Tables III-IV at a glance: returns per seed with their 95% interval, and the ratios beside the paper's",
+         "no evaluation with a metrics.json"),
         ("fig3_w_pos.png", lambda p: F.plot_w_pos(weights, p), "w_pos over training",
          "no weights.csv with a joint_position column"),
         ("fig4_w_tau.png", lambda p: F.plot_w_tau(weights, p), "w_tau over training",

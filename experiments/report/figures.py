@@ -1,5 +1,5 @@
 """Figures 3-6: weights over training, the dash's torque weight vs foot contacts, the no-torque
-ablation; and the exploration std over training of every run.
+ablation; the exploration std over training of every run; and Tables III-IV at a glance.
 
 Each plot_* returns False (and writes nothing) when it has no data."""
 
@@ -14,7 +14,9 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
-from .runs import LEGS  # noqa: E402
+from . import marks  # noqa: E402
+from .runs import LEGS, TERRAINS, seed_table  # noqa: E402
+from .stats import t_interval  # noqa: E402
 from .text import run_label  # noqa: E402
 from .traces import air_times_from_traces, pick_agent, speed_over_time, trace_dt  # noqa: E402
 from .weights import W_POS, W_TAU, weight_curves  # noqa: E402
@@ -160,3 +162,72 @@ def plot_action_std(training: pd.DataFrame, legacy: pd.DataFrame, path: Path) ->
     ax.set_ylabel("mean action std [-] (actions clipped to [-1, 1])")
     ax.set_ylim(bottom=0.0)
     return _finish(fig, ax, "exploration noise over training", path, fontsize=7)
+
+
+# (panel title, task, terrains, controllers, ratio columns of its table: (column, label))
+_TABLE_PANELS = (
+    ("Table III: velocity tracking", "velocity", TERRAINS, ("proposed", "hybrid", "mpc"),
+     (("proposed_over_mpc", "proposed/MPC"), ("hybrid_over_proposed", "hybrid/proposed"))),
+    ("Table IV: dash (flat)", "dash", ("flat",), ("proposed", "hybrid"),
+     (("proposed_over_hybrid", "proposed/hybrid"),)),
+)
+
+
+def plot_tables(metrics: pd.DataFrame, t3: pd.DataFrame, t4: pd.DataFrame, path: Path) -> bool:
+    """Tables III-IV at a glance: each cell's return per seed (dots) with the mean and its 95%
+    t interval (bar), and the unit-free ratios, ours against the paper's (the only figures of
+    the paper's tables comparable with ours: its returns have no stated units)."""
+    if metrics.empty or "mean_return" not in metrics:
+        return False
+    fig, axes = plt.subplots(1, 3, figsize=(13, 4.2), gridspec_kw={"width_ratios": [5, 2, 3]})
+    for ax, (title, task, terrains, ctrls, _) in zip(axes[:2], _TABLE_PANELS):
+        ticks = []
+        for i, (terrain, c) in enumerate((t, c) for t in terrains for c in ctrls):
+            st = seed_table(metrics, task, terrain, c)
+            vals = st["mean_return"].dropna().to_numpy(float) if "mean_return" in st else np.array([])
+            ticks.append(f"{terrain}\n{c}{marks.mark(st) if len(vals) else ''}")
+            if not len(vals):
+                ax.text(i, 0, "not run", ha="center", va="bottom", fontsize=7, rotation=90, color="0.4")
+                continue
+            iv = t_interval(vals)
+            col = f"C{ctrls.index(c)}"
+            ax.plot(np.full(len(vals), i) + np.linspace(-0.12, 0.12, len(vals)), vals, "o", ms=4, color=col,
+                    alpha=0.8, label=None)
+            ax.errorbar([i + 0.25], [iv.mean], yerr=[[iv.half], [iv.half]] if iv.has_interval else None,
+                        fmt="_", ms=14, color="k", capsize=3, lw=1.2)
+        ax.set_xticks(range(len(ticks)), ticks, fontsize=8)
+        ax.set_xlim(-0.6, len(ticks) - 0.4)
+        ax.set_ylabel("episode return (ours)")
+        ax.set_ylim(bottom=0.0)
+        ax.set_title(title, fontsize=10)
+        ax.grid(alpha=0.3, axis="y")
+    ax = axes[2]
+    labels = []
+    for t, (_, _, terrains, _, ratios) in zip((t3, t4), _TABLE_PANELS):
+        for terrain in terrains:
+            for col, lab in ratios:
+                if terrain not in t.index or col not in t:
+                    continue
+                i = len(labels)
+                labels.append(terrain + "\n" + lab.replace("/", "/\n"))
+                ours = t.loc[terrain, col]
+                ax.plot([i], [t.loc[terrain, col + "_paper"]], "s", mfc="none", mec="C3", ms=8,
+                        label="paper" if i == 0 else None)
+                if isinstance(ours, str):
+                    ax.text(i, 0.05, "not run", ha="center", fontsize=7, rotation=90, color="0.4")
+                else:
+                    ax.plot([i], [ours], "o", color="k", ms=6, label="ours (ratio of seed means)" if i == 0 else None)
+    ax.axhline(1.0, color="0.5", lw=0.8)
+    ax.set_xticks(range(len(labels)), labels, fontsize=7)
+    ax.set_xlim(-0.6, len(labels) - 0.4)
+    ax.set_ylabel("ratio of returns [-]")
+    ax.set_ylim(bottom=0.0)
+    ax.set_title("ratios: ours vs the paper's", fontsize=10)
+    ax.grid(alpha=0.3, axis="y")
+    ax.legend(fontsize=7, loc="best")
+    fig.suptitle("Returns per seed (dots), mean and 95% t interval over seeds (black; none for one seed)"
+                 f"; {marks.MARK}: breaks a physics sanity bound", fontsize=9)
+    fig.tight_layout()
+    fig.savefig(path, dpi=DPI)
+    plt.close(fig)
+    return True
