@@ -59,13 +59,27 @@ def test_power_envelope_is_the_curve_torque_times_speed_on_the_motoring_side():
     np.testing.assert_allclose(_actuator("urdf").power_envelope(dq)[0, :3], [0.0, 55.0 * 10.5, 55.0 * 10.5])
 
 
+def test_a1_motor_clips_each_commanded_torque_to_the_curve_at_its_joint_speed():
+    act = _actuator("a1_motor")  # stall 33.5 N·m, no-load 21 rad/s on every joint
+
+    def applied(tau, dq):
+        return act.apply(np.full((1, 12), tau), np.full((1, 12), dq))[0]
+
+    np.testing.assert_allclose(applied(33.5, 10.5), 16.75)    # half speed: half the stall torque
+    np.testing.assert_allclose(applied(-33.5, -10.5), -16.75)  # the same, turning backward
+    np.testing.assert_allclose(applied(33.5, 30.0), 0.0)      # past no-load speed: no forward torque
+    np.testing.assert_allclose(applied(-33.5, 30.0), -33.5)   # braking against it: full
+    np.testing.assert_allclose(applied(5.0, 10.5), 5.0)       # inside the curve: untouched
+
+
 def test_a1_motor_peak_power_is_a_quarter_of_stall_torque_times_no_load_speed():
     np.testing.assert_allclose(_actuator("a1_motor").peak_power, 33.5 * 21.0 / 4)
 
 
-def _hung_robot(act: Actuator) -> World:
-    """One robot whose trunk is held 1 m up by a fixed constraint: legs swing free."""
-    w = World(np.array([0]), 1, SimConfig(), TerrainConfig(), act.pybullet_clamp)
+def _hung_robot(act: Actuator, clamp: float | None = None) -> World:
+    """One robot whose trunk is held 1 m up by a fixed constraint: legs swing free.
+    clamp: PyBullet's joint speed clamp [rad/s] (default: the actuator's)."""
+    w = World(np.array([0]), 1, SimConfig(), TerrainConfig(), act.pybullet_clamp if clamp is None else clamp)
     pb.resetBasePositionAndOrientation(w.bodies[0], [0, 0, 1.0], [0, 0, 0, 1], physicsClientId=w.client)
     pb.createConstraint(w.bodies[0], -1, -1, -1, pb.JOINT_FIXED, [0, 0, 0], [0, 0, 0], [0, 0, 1.0],
                         physicsClientId=w.client)
@@ -73,9 +87,9 @@ def _hung_robot(act: Actuator) -> World:
     return w
 
 
-def _drive(act: Actuator, torque_of, steps: int) -> np.ndarray:
+def _drive(act: Actuator, torque_of, steps: int, clamp: float | None = None) -> np.ndarray:
     """(steps, 12) joint speeds of a hung robot under torque_of(dq) through the actuator."""
-    w = _hung_robot(act)
+    w = _hung_robot(act, clamp)
     q, dq = np.zeros((1, 12)), np.zeros((1, 12))
     out = []
     try:
@@ -98,6 +112,18 @@ def test_free_thigh_at_full_torque_approaches_and_never_exceeds_its_no_load_spee
     speed = _drive(act, lambda dq: full, steps=int(round(0.12 / DT)))[:, thigh]  # 0.12 s
     assert speed.max() <= 21.0 * (1 + 1e-6)
     assert speed.max() >= 0.9 * 21.0  # the curve's time constant is ~20 ms here
+
+
+def test_the_curve_alone_holds_a_free_thigh_near_its_no_load_speed():
+    """As above with PyBullet's clamp at the ideal model's 100 rad/s: only the curve limits it
+    (applied at each substep's start speed, so it may step a little past 21 rad/s)."""
+    act = _actuator("a1_motor")
+    full = np.zeros((1, 12))
+    full[0, 1] = 1e3
+    speed = _drive(act, lambda dq: full, steps=int(round(0.12 / DT)), clamp=100.0)[:, 1]
+    assert 0.9 * 21.0 <= speed.max() <= 1.02 * 21.0, speed.max()
+    ideal = _drive(_actuator("ideal"), lambda dq: full, steps=int(round(0.12 / DT)), clamp=100.0)[:, 1]
+    assert ideal.max() > 1.5 * 21.0  # without the curve the same torque runs far past it
 
 
 @pytest.mark.parametrize("name, passes", [("a1_motor", True), ("urdf", True), ("ideal", False)])

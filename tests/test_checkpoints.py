@@ -47,7 +47,7 @@ def test_a_save_round_trips_with_wall_time_and_commits(tmp_path):
     assert r.logger.saved == [(str(tmp_path / "model_7.pt"), 7)]  # the final name, not the temp one
     saved = torch.load(tmp_path / "model_7.pt", weights_only=False)
     assert saved["iter"] == 7 and saved["infos"]["commits"] == ["abc1234"]
-    assert saved["infos"]["wall_s_total"] >= 12.5
+    assert 12.5 <= saved["infos"]["wall_s_total"] <= 12.5 + (time.time() - r._t0)  # earlier sessions + this one
     assert [p.name for p in tmp_path.iterdir()] == ["model_7.pt"]
 
 

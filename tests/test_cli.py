@@ -96,6 +96,9 @@ def test_longer_run_resumes_from_the_last_checkpoint(trained):
     iterations = [int(line.split(",")[0]) for line in (_run_dir(trained) / "training.csv").read_text().splitlines()[1:]]
     assert iterations == [0, 1, 2]  # one row per iteration across the resume
     assert (_run_dir(trained) / "model_2.pt").exists()
+    summary = json.loads((_run_dir(trained) / "summary.json").read_text())
+    assert len(summary["commits_all_sessions"]) == 2  # the first session's and this one's
+    assert summary["wall_s_total"] > summary["wall_s_this_session"] > 0
 
 
 def test_evaluate_writes_the_protocol_metrics(trained):
@@ -111,6 +114,13 @@ def test_evaluate_writes_the_protocol_metrics(trained):
     assert 0.0 <= m["mean_return"] <= 3.0 * m["episode_s"] + 1e-6
     assert len((d / "episodes.csv").read_text().splitlines()) == 9
     assert "w_torque" in (d / "traces.csv").read_text().splitlines()[0]
+    import pandas as pd
+
+    ep = pd.read_csv(d / "episodes.csv")  # the per-robot file the metrics summarise
+    assert m["mean_return"] == pytest.approx(ep["return"].mean(), rel=1e-5)
+    assert m["fall_rate"] == pytest.approx(ep.fell.mean())
+    # over every valid step: the robots' means weighted by their episode lengths
+    assert m["mean_vx"] == pytest.approx((ep.mean_vx * ep.length_s).sum() / ep.length_s.sum(), rel=1e-4, abs=1e-6)
 
 
 def test_evaluate_with_a_fixed_command_and_the_no_torque_ablation(trained):

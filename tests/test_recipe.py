@@ -33,6 +33,17 @@ def test_the_value_normaliser_round_trips_and_tracks_the_returns():
     assert torch.allclose(vn.denormalize(y), x, atol=1e-4)
 
 
+def test_the_value_normaliser_pools_batches_with_its_prior_as_one_sample_of_mean_0_variance_1():
+    """rl_games' running statistics by hand: the prior (count 1, mean 0, var 1), then the
+    batches [0, 2] and [10]: mean (0 + 0 + 2 + 10) / 4 = 3, variance
+    ((1 + 3^2) + 3^2 + 1^2 + 7^2) / 4 = 17.25."""
+    vn = ValueNormalizer()
+    vn.update(torch.tensor([[0.0], [2.0]]))
+    assert vn.running_mean.item() == pytest.approx(2 / 3) and vn.running_var.item() == pytest.approx(11 / 9)
+    vn.update(torch.tensor([[10.0]]))
+    assert (vn.running_mean.item(), vn.running_var.item(), vn.count.item()) == pytest.approx((3.0, 17.25, 4.0))
+
+
 def test_the_default_recipe_is_the_papers_and_legged_gym_keeps_the_old_settings():
     cfg = make_cfg("+task=velocity")
     assert cfg.train.recipe == "isaacgymenvs"

@@ -146,10 +146,29 @@ def test_velocity_commands_lie_in_and_cover_the_papers_ranges():
     np.testing.assert_allclose(cmds.mean(axis=0), (lo + hi) / 2, atol=0.03)
 
 
-def test_command_stream_depends_only_on_the_generator():
+def test_a_command_is_one_uniform_draw_per_axis_from_the_robots_stream():
     task = _task("velocity")
-    a = [task.sample_command(np.random.default_rng(7)) for _ in range(2)]
-    np.testing.assert_array_equal(a[0], a[1])
+    expected = np.random.default_rng(7).uniform([0.3, -0.5, -0.5], [1.6, 0.5, 0.5])
+    np.testing.assert_array_equal(task.sample_command(np.random.default_rng(7)), expected)
+
+
+def test_a_robots_commands_do_not_depend_on_which_rows_its_worker_holds():
+    """Each robot draws from the stream (seed, global id), so a pool that splits the robots
+    between workers gives every robot the commands one process gives it."""
+    from a1_softmix.envs.batch import RobotBatch, allocate
+    from tests.conftest import make_spec
+
+    spec = make_spec(num_envs=4)
+    whole, part = allocate(spec), allocate(spec)
+    batches = [RobotBatch(spec, 0, 4, whole), RobotBatch(spec, 2, 4, part)]
+    try:
+        for b in batches:
+            b.reset_all()
+        np.testing.assert_array_equal(part["command"][2:4], whole["command"][2:4])
+        assert not np.array_equal(whole["command"][0], whole["command"][2])  # streams differ by robot
+    finally:
+        for b in batches:
+            b.close()
 
 
 # --- config errors --------------------------------------------------------------------
