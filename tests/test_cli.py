@@ -123,6 +123,23 @@ def test_evaluate_writes_the_protocol_metrics(trained):
     assert m["mean_vx"] == pytest.approx((ep.mean_vx * ep.length_s).sum() / ep.length_s.sum(), rel=1e-4, abs=1e-6)
 
 
+def test_evaluate_skips_what_it_has_done_and_redoes_it_when_the_policy_file_changes(trained, tmp_path):
+    import shutil
+
+    ckpt = tmp_path / "ckpt.pt"
+    shutil.copy2(_run_dir(trained) / "model_0.pt", ckpt)
+    args = ("+task=velocity", *SMOKE, f"checkpoint={ckpt}", "eval.command=[0.5,0.0,0.0]", "eval.episode_s=0.4",
+            "eval.traces=false")
+    runs = [None] * 3
+    for i in range(3):
+        if i == 2:
+            shutil.copy2(_run_dir(trained) / "model_1.pt", ckpt)  # retrained: same path, other weights
+        runs[i] = run_module("a1_softmix.evaluate", *args, cwd=trained)
+        assert runs[i].returncode == 0, runs[i].stderr[-2000:]
+    said = ["already evaluated" in r.stdout for r in runs]
+    assert said == [False, True, False]
+
+
 def test_evaluate_with_a_fixed_command_and_the_no_torque_ablation(trained):
     r = run_module("a1_softmix.evaluate", "+task=velocity", *SMOKE, "ablation=no_torque",
                    "eval.command=[1.0,0.0,0.0]", "eval.traces=false", cwd=trained)

@@ -25,8 +25,10 @@ def test_collect_copies_finished_runs_skips_training_ones_and_keeps_every_robot_
         _touch(training / name)
     _touch(runs / "velocity_flat_hybrid" / "seed2" / ".hydra/config.yaml")  # just started: no checkpoint yet
     later = runs / "velocity_uneven_hybrid" / "seed1"  # finished, sorted after the dash run
-    for name in ("summary.json", "training.csv", "policy.pt", "eval/none/metrics.json"):
+    for name in ("summary.json", "training.csv", "eval/none/metrics.json"):
         _touch(later / name)
+    _touch(later / "policy.pt", "the weights")
+    _touch(later / "eval/none/traces.csv", "robot,step,w_torque\n0,0,0.5\n")  # velocity traces stay in runs/
     mpc = runs / "velocity_flat_mpc" / "seed1"  # evaluated only: no summary, no checkpoints
     _touch(mpc / "eval/none/metrics.json")
 
@@ -42,6 +44,7 @@ def test_collect_copies_finished_runs_skips_training_ones_and_keeps_every_robot_
     got = out / "runs" / "velocity_uneven_hybrid" / "seed1"
     assert sorted(p.relative_to(got).as_posix() for p in got.rglob("*") if p.is_file()) == [
         "eval/none/metrics.json", "policy.pt", "summary.json", "training.csv"]
+    assert (got / "policy.pt").read_text() == "the weights"
     before = (out / "runs" / "dash_flat_proposed" / "seed1" / "eval/none/traces.csv.gz").read_bytes()
     reproduce.collect(runs, out)
     assert (out / "runs" / "dash_flat_proposed" / "seed1" / "eval/none/traces.csv.gz").read_bytes() == before
