@@ -6,7 +6,8 @@ import numpy as np
 import pybullet as pb
 
 from a1_softmix import robot
-from a1_softmix.sanity import COL, ENERGY_TOL_J, FIELDS, Recorder, energy_excess, real_speed, violations
+from a1_softmix.sanity import (COL, ENERGY_TOL_J, FIELDS, Recorder, energy_excess, real_speed, summarize,
+                               violations)
 from a1_softmix.sim.actuator import Actuator, ActuatorConfig
 from a1_softmix.sim.terrain import TerrainConfig
 from a1_softmix.sim.world import SimConfig, World
@@ -36,6 +37,44 @@ def test_energy_excess_is_gain_minus_motor_work_per_window():
     np.testing.assert_allclose(energy_excess(energy, work, valid, 2), [2.0, 5.0])
     valid[4] = False  # the episode ended at step 3: the second window is incomplete
     np.testing.assert_allclose(energy_excess(energy, work, valid, 2), [2.0])
+
+
+def test_summarize_turns_a_hand_made_trace_into_the_metrics_figures_over_valid_steps_only():
+    T, dt = 100, 0.02
+    tr = np.zeros((T, 2, len(FIELDS)))
+    valid = np.ones((T, 2), bool)
+    valid[60:, 1] = False  # robot 1 fell at step 59: its later rows are garbage
+    tr[60:, 1, :] = 1e3
+    c = {k: (slice(None), 0, COL[k]) for k in FIELDS}  # robot 0's column of each field
+    r1 = {k: (slice(0, 60), 1, COL[k]) for k in FIELDS}
+    tr[c["x"]] = np.arange(T) * dt * 1.0  # 1 m/s; robot 1 ends within 0.5 s of settling: no speed
+    tr[c["joint_speed"]], tr[r1["joint_speed"]] = 10.0, 5.0
+    tr[7, 0, COL["joint_speed"]] = 30.0  # one step in 160: below the 99th percentile
+    tr[c["peak_power"]] = 100.0
+    tr[10, 0, COL["peak_power"]] = 500.0
+    tr[c["pos_work"]], tr[r1["pos_work"]] = 2.0, 1.0  # [J] per step
+    tr[c["off_curve_work"]] = 0.2
+    tr[c["energy"]] = 2.0 * np.arange(T) + 5.0 * (np.arange(T) >= 60)  # = its work, plus 5 J from nowhere
+    tr[r1["energy"]] = 3.0
+    tr[c["penetration"]], tr[r1["penetration"]] = 0.001, 0.001
+    tr[5, 1, COL["penetration"]] = 0.05
+    tr[c["slip_sum"]], tr[c["stance"]], tr[r1["stance"]] = 0.4, 2.0, 4.0
+    tr[c["contacts"]], tr[r1["contacts"]], tr[r1["nontoe"]] = 4.0, 4.0, 1.0
+    m = summarize(tr, valid, dt, peak_power_w=175.9, velocity_limit=np.full(12, 21.0))
+    expected = {
+        "real_speed_m_s": 1.0, "real_speed_max_m_s": 1.0,
+        "joint_speed_p99_rad_s": 10.0,
+        "motor_power_peak_w": 500.0,
+        "motor_power_mean_w": (100 * 2.0 + 60 * 1.0) / 160 / dt,  # 81.25 W
+        "motor_work_off_curve_share": 100 * 0.2 / (100 * 2.0 + 60 * 1.0),
+        "penetration_p99_m": 0.001, "penetration_max_m": 0.05,
+        "foot_slip_m_s": 100 * 0.4 / (100 * 2.0 + 60 * 4.0),
+        "nontoe_contact_share": 60 / (160 * 4.0),
+        # 25-step windows: robot 0 at 0, 25, 50 (+5 J in the last), robot 1 at 0, 25 (-25 J each)
+        "energy_excess_max_j": 5.0, "energy_excess_window_share": 1 / 5,
+    }
+    assert all(np.isclose(m[k], v) for k, v in expected.items()), {k: (m[k], v) for k, v in expected.items()}
+    assert m["sanity_violations"] == ["energy_excess_max_j"]
 
 
 def test_violations_name_each_broken_bound_and_ignore_missing_figures():
@@ -110,3 +149,29 @@ def test_energy_noise_of_a_robot_at_rest_is_far_below_the_audit_tolerance():
     tr = _motors_off_trace(robot.STANDING_HEIGHT + 0.3, 5.0)
     e = tr[-100:, COL["energy"]]  # the last 2 s: at rest
     assert np.abs(e[25:] - e[:-25]).max() < ENERGY_TOL_J / 10
+
+
+def test_the_world_reports_the_depth_it_was_sunk_to_and_which_contacts_are_not_toes():
+    """A robot lowered d below touching the ground (the gap from PyBullet's closest points):
+    the deepest contact is d; at 2 cm the calves touch as well, and held there every toe pushes."""
+    w = World(np.array([0]), 1, SimConfig(), TerrainConfig(), 21.0)
+    b, c = w.bodies[0], w.client
+    rows = np.zeros((1, len(FIELDS)))
+    try:
+        w.reset_robots([0], [[0, 0, 1.0]], [[0, 0, 0, 1]], robot.DEFAULT_JOINT_POS[None])
+        gap = min(cp[8] for g in w.ground for cp in pb.getClosestPoints(b, g, 2.0, physicsClientId=c))
+        for depth, contacts, nontoe in ((0.005, 3, 0), (0.02, 12, 8)):  # 3 toes; 4 toes + 2 points per calf
+            z = 1.0 - gap - depth
+            w.reset_robots([0], [[0, 0, z]], [[0, 0, 0, 1]], robot.DEFAULT_JOINT_POS[None])
+            pb.performCollisionDetection(physicsClientId=c)
+            w.read_sanity(rows)
+            r = {k: rows[0, COL[k]] for k in FIELDS}
+            assert abs(r["penetration"] - depth) < 1e-6 and (r["contacts"], r["nontoe"]) == (contacts, nontoe), r
+            assert r["stance"] == 0  # no contact force solved yet
+        pb.createConstraint(b, -1, -1, -1, pb.JOINT_FIXED, [0, 0, 0], [0, 0, 0], [0, 0, z], physicsClientId=c)
+        w.step()
+        w.read_sanity(rows)
+        assert rows[0, COL["stance"]] == 4 and rows[0, COL["slip_sum"]] < 0.05
+        assert abs(rows[0, COL["x"]]) < 1e-6 and abs(rows[0, COL["y"]]) < 1e-6
+    finally:
+        w.close()
