@@ -232,3 +232,41 @@ def test_default_max_tilt_of_90_degrees_terminates_only_past_horizontal():
     task = _task("dash")  # max_tilt_deg 90
     up_z = np.cos(np.deg2rad([0.0, 89.0, 91.0, 180.0]))
     np.testing.assert_array_equal(task.terminated(np.zeros(4, dtype=bool), up_z), [False, False, True, True])
+
+
+def test_a_batch_step_rewards_pybullets_body_frame_velocity_and_the_mean_squared_torque_per_substep():
+    """The reward plumbing of RobotBatch.step against an independent read-out: the trunk's
+    velocity from PyBullet rotated by its own rotation matrix, the torques as each world got them."""
+    import pybullet as pb
+
+    from a1_softmix.envs.batch import RobotBatch, allocate
+    from tests.conftest import make_spec
+
+    spec = make_spec("controller=proposed", num_envs=2, seed=3)
+    buf = allocate(spec)
+    batch = RobotBatch(spec, 0, 2, buf)
+    try:
+        batch.reset_all()
+        sent = []
+        world = batch.worlds[0][0]
+        real_apply = world.apply_torques
+        world.apply_torques = lambda tau: (sent.append(np.array(tau, copy=True)), real_apply(tau))[1]
+        buf["action"][:] = np.random.default_rng(0).uniform(-0.3, 0.3, buf["action"].shape)
+        cmd = buf["command"].copy()
+        batch.step()
+        assert not (buf["terminated"] | buf["timed_out"]).any()  # no reset between step and read-out
+        assert len(sent) == spec.sim.decimation
+        tau_sq = np.mean([np.sum(t**2, axis=1) for t in sent], axis=0)
+        lin_b, ang_b = np.zeros((2, 3)), np.zeros((2, 3))
+        for i, b in enumerate(world.bodies):
+            _, quat = pb.getBasePositionAndOrientation(b, physicsClientId=world.client)
+            lin, ang = pb.getBaseVelocity(b, physicsClientId=world.client)
+            rot = np.array(pb.getMatrixFromQuaternion(quat)).reshape(3, 3)  # body -> world
+            lin_b[i], ang_b[i] = rot.T @ lin, rot.T @ ang
+        r, _ = batch.task.reward(RewardInputs(lin_b, ang_b, cmd, tau_sq))
+        dt = spec.sim.dt * spec.sim.decimation
+        np.testing.assert_allclose(buf["reward"], (r * dt).astype(np.float32), rtol=1e-5)
+        np.testing.assert_allclose(buf["lin_vel_b"], lin_b, rtol=1e-5, atol=1e-6)
+        assert buf["reward"].min() > 0  # the tracking terms pay something at a standing start
+    finally:
+        batch.close()
