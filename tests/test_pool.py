@@ -83,6 +83,37 @@ def test_worker_that_fails_to_build_reports_why(monkeypatch):
         RobotPool(make_spec(num_envs=2), 1)
 
 
+def test_a_worker_that_fails_mid_run_names_its_error_and_leaves_nothing_behind(monkeypatch):
+    from multiprocessing import shared_memory
+
+    def broken(self):
+        raise RuntimeError("contact solver blew up")
+
+    monkeypatch.setattr("a1_softmix.envs.pool.RobotBatch.step", broken)  # workers are forked
+    pool = RobotPool(make_spec(num_envs=4), 2)
+    pids, shm_name = pool.pids, pool._shm.name
+    with pytest.raises(WorkerError, match="worker 0 .*failed during 'step': RuntimeError: contact solver blew up"):
+        pool.step()
+    time.sleep(0.2)
+    assert [p for p in pids if psutil.pid_exists(p) and psutil.Process(p).status() != psutil.STATUS_ZOMBIE] == []
+    with pytest.raises(FileNotFoundError):  # the shared memory is unlinked
+        shared_memory.SharedMemory(name=shm_name)
+
+
+def test_a_worker_that_hangs_is_named_after_the_timeout(monkeypatch):
+    def hang(self):
+        time.sleep(60)
+
+    monkeypatch.setattr("a1_softmix.envs.pool.RobotBatch.step", hang)
+    pool = RobotPool(make_spec(num_envs=2), 1, timeout_s=1)
+    pids = pool.pids
+    t0 = time.time()
+    with pytest.raises(WorkerError, match=r"workers \[0\] gave no reply to 'step' in 1 s"):
+        pool.step()
+    assert time.time() - t0 < 12  # 1 s, then close(): 5 s for the worker to answer, then SIGTERM
+    assert not any(psutil.pid_exists(p) and psutil.Process(p).status() != psutil.STATUS_ZOMBIE for p in pids)
+
+
 @pytest.mark.parametrize("bad", [np.nan, 1e39], ids=["nan", "inf_in_float32"])
 def test_non_finite_state_is_reset_counted_and_never_reaches_the_learner(bad):
     spec = make_spec(num_envs=3)
