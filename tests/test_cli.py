@@ -48,6 +48,9 @@ def test_train_writes_checkpoints_policy_weights_and_summary(trained):
     for k in ("s_per_it", "s_per_it_last100", "collect_s_per_it", "learn_s_per_it", "substeps_per_s"):
         assert math.isfinite(speed[k]) and speed[k] > 0, (k, speed)
     assert abs(speed["s_per_it"] - speed["collect_s_per_it"] - speed["learn_s_per_it"]) < 1e-3
+    rows = pd.read_csv(d / "training.csv")  # written per iteration, apart from the summary
+    assert speed["collect_s_per_it"] == pytest.approx(rows.collect_s.mean(), rel=1e-3)
+    assert speed["learn_s_per_it"] == pytest.approx(rows.learn_s.mean(), rel=1e-3)
     assert len(speed["loadavg_at_start"]) == 3 and all(math.isfinite(x) and x >= 0 for x in speed["loadavg_at_start"])
 
 
