@@ -257,8 +257,9 @@ def test_ctrl_c_saves_a_whole_checkpoint_despite_a_second_signal_and_leaves_no_w
     deadline = time.time() + 240
     while not (run / "model_0.pt").exists() and time.time() < deadline:  # the first save: iteration 0
         time.sleep(0.5)
-    children = psutil.Process(p.pid).children(recursive=True)
-    assert len([c for c in children if "python" in c.name()]) >= 2  # the two workers
+    trainer = psutil.Process(p.pid)
+    children = trainer.children(recursive=True)
+    assert len([c for c in children if c.cmdline() == trainer.cmdline()]) == 2  # the two forked workers
     time.sleep(2)
     os.killpg(p.pid, getattr(signal, first))
     time.sleep(0.05)
@@ -271,7 +272,7 @@ def test_ctrl_c_saves_a_whole_checkpoint_despite_a_second_signal_and_leaves_no_w
     assert saved.parent == run and saved.exists()
     import torch
 
-    assert torch.load(saved, weights_only=False)["iter"] >= 0  # whole, not cut short
+    assert torch.load(saved, weights_only=False)["iter"] == int(saved.stem.split("_")[1])  # whole, not cut short
     assert not list(run.glob("*.tmp"))
     time.sleep(0.5)
     assert [c.pid for c in children if c.is_running() and c.status() != psutil.STATUS_ZOMBIE] == []
