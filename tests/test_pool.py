@@ -152,6 +152,14 @@ def test_time_out_ends_episodes_at_the_configured_length():
         flags.append(bool(buf["timed_out"][0]))
     assert flags == [False, False, False, False, True]
     assert buf["ep_len"][0] == 0
+    # a robot that falls on the last step has fallen, not timed out (PPO bootstraps only time-outs)
+    for _ in range(4):
+        batch.step()
+    real = batch.task.terminated
+    batch.task.terminated = lambda contact, up_z: np.array([True, False])
+    batch.step()
+    batch.task.terminated = real
+    assert buf["terminated"].tolist() == [True, False] and buf["timed_out"].tolist() == [False, True]
     batch.close()
 
 
