@@ -104,6 +104,28 @@ def test_longer_run_resumes_from_the_last_checkpoint(trained):
     assert summary["wall_s_total"] > summary["wall_s_this_session"] > 0
 
 
+def test_a_resume_redoes_the_iteration_after_its_checkpoint_and_drops_that_iterations_rows(trained, tmp_path):
+    """Interrupted after iteration 1 logged but before model_1.pt was written: resuming from
+    model_0.pt redoes iteration 1, so its old rows go and every row appears once."""
+    import shutil
+
+    import pandas as pd
+
+    cwd = tmp_path / "copy"
+    shutil.copytree(trained, cwd)
+    d = _run_dir(cwd)
+    (d / "model_1.pt").unlink()
+    (d / "summary.json").unlink()
+    (d / "policy.pt").unlink()
+    r = run_module("a1_softmix.train", "+task=velocity", *SMOKE, "train.max_iterations=2", cwd=cwd)
+    assert r.returncode == 0, r.stderr[-2000:]
+    assert "model_0.pt at iteration 1" in r.stdout
+    assert pd.read_csv(d / "training.csv").iteration.tolist() == [0, 1]
+    steps = pd.read_csv(d / "weights.csv").env_step.tolist()
+    per_it = 16  # train.num_steps_per_env at scale=smoke, with a row every 4 env steps
+    assert steps == list(range(4, 2 * per_it + 1, 4)), steps
+
+
 def test_evaluate_writes_the_protocol_metrics(trained):
     r = run_module("a1_softmix.evaluate", "+task=velocity", *SMOKE, "train.max_iterations=3", cwd=trained)
     assert r.returncode == 0, r.stderr[-2000:]
