@@ -25,6 +25,16 @@ def test_air_time_before_the_first_contact_is_not_a_flight():
     assert air_times(c, 0.02) == []
 
 
+def test_air_times_stop_at_the_end_of_each_robots_first_episode():
+    # foot 0: contact, 3 steps air, contact at step 4; the episode ended after step 2 (a fall),
+    # and the steps after it belong to the reset robot: no flight of this episode lands
+    c = np.zeros((6, 1, 4), bool)
+    c[:, 0, 0] = [1, 0, 0, 0, 1, 1]
+    valid = np.array([[1], [1], [1], [0], [0], [0]], bool)
+    assert air_times(c, 0.02) == [0.06]
+    assert air_times(c, 0.02, valid) == []
+
+
 def test_running_air_time_resets_at_contact():
     c = np.zeros((4, 1, 4), bool)
     c[:, 0, 0] = [1, 0, 0, 1]
