@@ -211,3 +211,25 @@ def test_workers_of_a_sigkilled_trainer_exit_within_seconds(tmp_path):
         p.kill()
         for c in _running(left):
             c.kill()
+
+
+def test_the_vecenvs_episode_length_is_what_the_robots_count_from():
+    """rsl-rl may set episode_length_buf (legged_gym randomises it): the workers take it over,
+    so robots one step short of the limit time out on the next step, and the log names them."""
+    import torch
+
+    from a1_softmix.envs.vecenv import A1VecEnv
+
+    spec = make_spec(num_envs=3)
+    env = A1VecEnv(spec, 0)
+    try:
+        env.episode_length_buf[:] = torch.tensor([env.max_episode_length - 1, 0, env.max_episode_length - 1])
+        _, _, dones, extras = env.step(torch.zeros(3, env.num_actions))
+        assert dones.tolist() == [1, 0, 1] and extras["time_outs"].tolist() == [True, False, True]
+        assert env.episode_length_buf.tolist() == [0, 1, 0]  # read back: the two restarted
+        log = extras["log"]
+        assert log["/episode/fall_rate"].tolist() == [0.0, 0.0]  # two episodes ended, neither fell
+        assert set(k for k in log if k.startswith("/reward/")) == {f"/reward/{n}" for n in env.term_names}
+        assert all(len(log[f"/reward/{n}"]) == 2 for n in env.term_names)
+    finally:
+        env.close()
