@@ -7,8 +7,9 @@ Its last checkpoint, its resolved config (``.hydra/config.yaml`` as ``config.yam
 ``training.csv`` and ``weights.csv`` are copied to ``<out>/<run>/seed<N>/``, replacing what an
 earlier stash left there; the stash of a run that has since finished is removed (its files
 are collected into results/runs/ by ``make reproduce``). Safe to run while the trainings run:
-a checkpoint written in the last ``SETTLE_S`` seconds may still be half on disk (torch.save
-writes it in place), so the one before it is taken.
+the trainer writes a checkpoint under a temporary name and renames it (``Runner._write``), and a
+checkpoint younger than ``SETTLE_S`` seconds is passed over for the one before it all the same
+(a run started by older code wrote in place).
 To resume: results/in_progress/README.md.
 """
 
