@@ -25,10 +25,10 @@ task:
   episode_s: 20.0
   max_tilt_deg: 90.0
 terrain:
-  name: flat
+  name: uneven
   friction: 10.0
   restitution: 0.0
-  uneven: false
+  uneven: true
   height_range: 0.05
   grid: 0.2
   margin: 35.0
