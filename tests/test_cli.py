@@ -105,8 +105,8 @@ def test_longer_run_resumes_from_the_last_checkpoint(trained):
 
 
 def test_a_resume_redoes_the_iteration_after_its_checkpoint_and_drops_that_iterations_rows(trained, tmp_path):
-    """Interrupted after iteration 1 logged but before model_1.pt was written: resuming from
-    model_0.pt redoes iteration 1, so its old rows go and every row appears once."""
+    """Interrupted after later iterations logged but before their checkpoints were written:
+    resuming from model_0.pt redoes iteration 1, so the later rows go and every row appears once."""
     import shutil
 
     import pandas as pd
@@ -114,9 +114,9 @@ def test_a_resume_redoes_the_iteration_after_its_checkpoint_and_drops_that_itera
     cwd = tmp_path / "copy"
     shutil.copytree(trained, cwd)
     d = _run_dir(cwd)
-    (d / "model_1.pt").unlink()
-    (d / "summary.json").unlink()
-    (d / "policy.pt").unlink()
+    for f in [*d.glob("model_*.pt"), d / "summary.json", d / "policy.pt"]:  # tests before may have trained on
+        if f.name != "model_0.pt":
+            f.unlink()
     r = run_module("a1_softmix.train", "+task=velocity", *SMOKE, "train.max_iterations=2", cwd=cwd)
     assert r.returncode == 0, r.stderr[-2000:]
     assert "model_0.pt at iteration 1" in r.stdout
