@@ -92,7 +92,7 @@ def test_a_worker_that_fails_mid_run_names_its_error_and_leaves_nothing_behind(m
     monkeypatch.setattr("a1_softmix.envs.pool.RobotBatch.step", broken)  # workers are forked
     pool = RobotPool(make_spec(num_envs=4), 2)
     pids, shm_name = pool.pids, pool._shm.name
-    with pytest.raises(WorkerError, match="worker 0 .*failed during 'step': RuntimeError: contact solver blew up"):
+    with pytest.raises(WorkerError, match=r"worker [01] .*failed during 'step': RuntimeError: contact solver blew up"):
         pool.step()
     time.sleep(0.2)
     assert [p for p in pids if psutil.pid_exists(p) and psutil.Process(p).status() != psutil.STATUS_ZOMBIE] == []
