@@ -17,6 +17,7 @@ import pandas as pd  # noqa: E402
 from . import marks  # noqa: E402
 from .runs import LEGS, TERRAINS, seed_table  # noqa: E402
 from .stats import t_interval  # noqa: E402
+from .tables import T3_CONTROLLERS, T3_RATIOS, T4_RATIOS  # noqa: E402
 from .text import run_label  # noqa: E402
 from .traces import air_times_from_traces, pick_agent, speed_over_time, trace_dt  # noqa: E402
 from .weights import W_POS, W_TAU, weight_curves  # noqa: E402
@@ -164,12 +165,10 @@ def plot_action_std(training: pd.DataFrame, legacy: pd.DataFrame, path: Path) ->
     return _finish(fig, ax, "exploration noise over training", path, fontsize=7)
 
 
-# (panel title, task, terrains, controllers, ratio columns of its table: (column, label))
+# (panel title, task, terrains, controllers, ratio columns of its table)
 _TABLE_PANELS = (
-    ("Table III: velocity tracking", "velocity", TERRAINS, ("proposed", "hybrid", "mpc"),
-     (("proposed_over_mpc", "proposed/MPC"), ("hybrid_over_proposed", "hybrid/proposed"))),
-    ("Table IV: dash (flat)", "dash", ("flat",), ("proposed", "hybrid"),
-     (("proposed_over_hybrid", "proposed/hybrid"),)),
+    ("Table III: velocity tracking", "velocity", TERRAINS, T3_CONTROLLERS, T3_RATIOS),
+    ("Table IV: dash (flat)", "dash", ("flat",), ("proposed", "hybrid"), T4_RATIOS),
 )
 
 
@@ -205,11 +204,11 @@ def plot_tables(metrics: pd.DataFrame, t3: pd.DataFrame, t4: pd.DataFrame, path:
     labels = []
     for t, (_, _, terrains, _, ratios) in zip((t3, t4), _TABLE_PANELS):
         for terrain in terrains:
-            for col, lab in ratios:
+            for col in ratios:
                 if terrain not in t.index or col not in t:
                     continue
                 i = len(labels)
-                labels.append(terrain + "\n" + lab.replace("/", "/\n"))
+                labels.append(terrain + "\n" + col.replace("_over_", "/\n"))
                 ours = t.loc[terrain, col]
                 ax.plot([i], [t.loc[terrain, col + "_paper"]], "s", mfc="none", mec="C3", ms=8,
                         label="paper" if i == 0 else None)

@@ -11,7 +11,7 @@ import pandas as pd
 
 from . import marks
 from .claims import METHOD
-from .tables import T3_CONTROLLERS, extra_markdown, table3_markdown, table4_markdown
+from .tables import T3_RATIOS, T4_RATIOS, extra_markdown, table3_markdown, table4_markdown
 from .text import MISSING, fmt, md_table, run_label
 from .weights import W_POS, W_TAU
 
@@ -88,8 +88,7 @@ def disagreements(t3: pd.DataFrame, t4: pd.DataFrame, claims: list[tuple[str, st
     """The unit-free ratios beside the paper's (absolute returns are not comparable: the paper
     gives no units), and every claim our runs do not support or whose means point elsewhere."""
     out = []
-    for name, t, ratios in (("Table III", t3, ("proposed_over_mpc", "hybrid_over_proposed")),
-                            ("Table IV", t4, ("proposed_over_hybrid",))):
+    for name, t, ratios in (("Table III", t3, T3_RATIOS), ("Table IV", t4, T4_RATIOS)):
         for terrain, r in t.to_dict("index").items():
             for q in ratios:
                 if not isinstance(r[q], str):

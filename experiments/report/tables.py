@@ -25,6 +25,9 @@ PAPER_T3 = {
 PAPER_T4 = {"flat": {"proposed": 80.9, "hybrid": 35.65}}
 T3_CONTROLLERS = ("proposed", "hybrid", "mpc")
 T4_CONTROLLERS = ("proposed", "hybrid", "position_only")
+# The unit-free ratio columns of each table (ours and, with _paper, the paper's)
+T3_RATIOS = ("proposed_over_mpc", "hybrid_over_proposed")
+T4_RATIOS = ("proposed_over_hybrid",)
 # (column suffix, metrics.json key): every table cell is one of these, mean ± interval over seeds
 T3_KEYS = (("return", "mean_return"), ("fall_rate", "fall_rate"), ("real_speed", "real_speed_m_s"),
            ("vx_rmse", "vx_rmse"))
