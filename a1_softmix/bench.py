@@ -217,7 +217,10 @@ def main(argv: list[str]) -> dict:
             key = k[len("bench."):]
             if key not in opts:
                 raise cli.ConfigError(f"{k}: unknown; allowed: {', '.join('bench.' + o for o in opts)}")
-            opts[key] = type(opts[key])(v)
+            try:
+                opts[key] = type(opts[key])(v)
+            except ValueError:
+                raise cli.ConfigError(f"{k}={v}: must be a {type(opts[key]).__name__}") from None
         else:
             overrides.append(a)
     cli.check_group_overrides(overrides)

@@ -7,6 +7,7 @@ names the key and what is allowed, before any worker starts.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Optional
@@ -125,6 +126,9 @@ def validate(cfg, num_envs: int | None = None) -> None:
     _positive("train.num_steps_per_env", cfg.train.num_steps_per_env)
     _positive("train.save_interval", cfg.train.save_interval)
     _positive("train.torch_threads", cfg.train.torch_threads)
+    _positive("train.weights_every_steps", cfg.train.weights_every_steps)
+    if not cfg.env.worker_timeout_s > 0:
+        raise ConfigError(f"env.worker_timeout_s={cfg.env.worker_timeout_s}: must be > 0 [s]")
     for key, seed in (("seed", cfg.seed), ("eval.seed", cfg.eval.seed)):
         if not 0 <= seed < 2**32:  # numpy's seed range
             raise ConfigError(f"{key}={seed}: must be in [0, 2**32)")
@@ -135,8 +139,9 @@ def validate(cfg, num_envs: int | None = None) -> None:
     terrain_mod.check(cfg.terrain)
     if cfg.eval.episode_s is not None and not cfg.eval.episode_s > 0:
         raise ConfigError(f"eval.episode_s={cfg.eval.episode_s}: must be > 0 [s] or null")
-    if cfg.eval.command is not None and len(cfg.eval.command) != 3:
-        raise ConfigError(f"eval.command={list(cfg.eval.command)}: give [vx, vy, wz]")
+    if cfg.eval.command is not None and (len(cfg.eval.command) != 3
+                                         or not all(math.isfinite(float(v)) for v in cfg.eval.command)):
+        raise ConfigError(f"eval.command={list(cfg.eval.command)}: give [vx, vy, wz], finite [m/s, m/s, rad/s]")
     Task(cfg.task)  # reward terms and command ranges
     Actuator(cfg.actuator)  # positive, finite limits
     ControllerStack(cfg.controller, 1, sim.dt, cfg.ablation)  # names, kinds, gains

@@ -158,7 +158,7 @@ def run_protocol(cfg, policy, out_dir: Path) -> dict:
         "vy_rmse": rmse(v_err[..., 1], valid),
         "wz_rmse": rmse(w_err, valid),
         "mean_vx": float(R["lin"][..., 0][valid].mean()),
-        "mean_air_time": float(np.mean(air)) if air else 0.0,
+        "mean_air_time": float(np.mean(air)) if air else None,  # no flight ended: undefined, not 0 s
         "num_episodes": int(n),
         "episode_s": float(task.episode_s),
         "nonfinite_resets": nonfinite,

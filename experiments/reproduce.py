@@ -4,7 +4,9 @@ Stages run one after another, each as its own process: the Table III/IV training
 trainings at a time, one worker each (Hydra's joblib launcher, ``SIDE_BY_SIDE``), every other
 stage one job at a time on every core. Every stage can be interrupted and started
 again: trainings resume from their last checkpoint and skip when finished; evaluations
-skip when their metrics.json is newer than the policy. Paper scale writes results/;
+skip when their metrics.json was made from the same config and policy file (its
+``fingerprint``; code changes do not count, each metrics.json names its commit, and
+``eval.redo=true`` runs them again). Paper scale writes results/;
 smoke scale writes scratch/smoke/results and never touches results/.
 """
 

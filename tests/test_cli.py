@@ -203,6 +203,11 @@ BAD = [
     (["+task=velocity", "controller.granularity=foot"],
      "controller.granularity='foot' is not allowed; allowed: robot, leg, joint"),
     (["+task=velocity", "ablation=no_ik"], "ablation='no_ik' is not allowed; allowed: none, no_torque"),
+    (["+task=velocity", "train.weights_every_steps=0"], "train.weights_every_steps=0: must be >= 1"),
+    (["+task=velocity", "env.worker_timeout_s=0"], "env.worker_timeout_s=0.0: must be > 0"),
+    (["+task=velocity", "terrain.friction=0"], "terrain.friction=0.0, terrain.restitution=0.0: friction must be > 0"),
+    (["+task=velocity", "eval.command=[0.5,0,nan]"], "eval.command=[0.5, 0, nan]: give [vx, vy, wz], finite"),
+    (["+task=velocity", "+controller.members.ik.low=[0,0.2]"], "controller.members.ik.low=[0.0, 0.2]: give 3 finite numbers"),
     (["+task=velocity", "resume=true"], "resume=true: no model_<it>.pt to resume in"),
     (["+task=velocity", "resume=/nope/model_3.pt"], "resume=/nope/model_3.pt: no such checkpoint file"),
 ]

@@ -284,8 +284,14 @@ def test_no_torque_ablation_on_the_hybrid_sums_nothing_but_pd():
 def test_granularity_sets_the_action_dim(name, granularity, dim):
     stack = ControllerStack(_cfg(name, granularity=granularity), 2, DT)
     assert stack.action_dim == dim
-    layout = stack.action_layout()
-    assert sum(sl.stop - sl.start for sl in layout.values()) == dim
+
+
+def test_action_layout_gives_each_member_12_values_then_each_groups_logits():
+    # proposed at leg granularity: joint_position, ik, torque (12 each), then 4 logits per group
+    layout = ControllerStack(_cfg("proposed", granularity="leg"), 2, DT).action_layout()
+    assert {k: (v.start, v.stop) for k, v in layout.items()} == {
+        "joint_position": (0, 12), "ik": (12, 24), "torque": (24, 36),
+        "logits/joint_position": (36, 40), "logits/torque": (40, 44)}
 
 
 # --- config errors --------------------------------------------------------------------
@@ -300,9 +306,22 @@ def test_granularity_sets_the_action_dim(name, granularity, dim):
         (dict(pd=PDGains(kp=-1.0)), "none", ["controller.pd", "kp=-1.0", ">= 0"]),
         (dict(pd=PDGains(kd=-0.5)), "none", ["controller.pd", "kd=-0.5", ">= 0"]),
         (dict(members={}), "none", ["controller.members", "joint_position"]),
+        (dict(members={"ik": {"low": [0, 0.2]}}), "none", ["controller.members.ik.low=[0.0, 0.2]", "3 finite numbers"]),
+        (dict(members={"ik": {"low": [0, 0.3, 0], "high": [0.1, 0.2, 0.1]}}), "none",
+         ["controller.members.ik", "high=[0.1, 0.2, 0.1]", "must exceed"]),
+        (dict(members={"joint_position": {"low": [0, 1]}}), "none",
+         ["controller.members.joint_position.low=[0, 1]", "3 finite numbers"]),
+        (dict(members={"joint_position": {}, "torque": {"scale": [10, -1, 10]}}), "none",
+         ["controller.members.torque.scale", "> 0"]),
+        (dict(members={"mpc": {"horizon": 0}}), "none", ["controller.members.mpc.horizon=0", ">= 1"]),
+        (dict(members={"mpc": {"friction": -0.5}}), "none", ["controller.members.mpc.friction=-0.5", "> 0"]),
+        (dict(members={"mpc": {"weights": [1.0] * 11}}), "none", ["controller.members.mpc.weights", "12 finite"]),
+        (dict(members={"mpc": {"fz_min": 300.0}}), "none", ["controller.members.mpc.fz_min=300.0", "fz_max=200.0"]),
     ],
     ids=["unknown_controller", "unknown_param", "unknown_mix", "unknown_granularity",
-         "unknown_ablation", "negative_kp", "negative_kd", "no_members"],
+         "unknown_ablation", "negative_kp", "negative_kd", "no_members", "ik_low_length", "ik_high_below_low",
+         "joint_position_low_length", "negative_torque_scale", "mpc_zero_horizon", "mpc_negative_friction",
+         "mpc_weights_length", "mpc_fz_min_above_max"],
 )
 def test_bad_controller_config_raises_config_error_naming_key_and_choices(kwargs, ablation, must_name):
     with pytest.raises(ConfigError) as e:

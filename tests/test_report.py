@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import shutil
 from pathlib import Path
 
 import numpy as np
@@ -244,13 +245,18 @@ def test_unfinished_run_is_drawn_but_kept_out_of_final_weights_and_claims(runs):
     assert R.final_weight(fw, "dash", "flat", "proposed", R.W_POS) == pytest.approx(0.8)
 
 
-def test_w_tau_claim_is_refuted_by_a_velocity_run_alone(tmp_path):
+def test_w_tau_claim_is_refuted_by_velocity_runs_alone(tmp_path):
     root = tmp_path / "runs"
     _write_training(root / "velocity_flat_proposed" / "seed1", 0.2, 0.36)
     fw = R.final_weights(R.load_weights(root))
     verdict, text = R.claim_w_tau(fw, R.load_metrics(root))
     assert verdict == "unclear (only where measured; one seed: no interval; the means go against the paper)"
     assert "velocity flat 0.360" in text and "dash flat n/a" in text
+    # a second seed at 0.40: 0.38 ± 12.706 * 0.0283 / sqrt(2) = 0.254, [0.126, 0.634], above 0.1
+    _write_training(root / "velocity_flat_proposed" / "seed2", 0.2, 0.40, seed=2)
+    verdict, text = R.claim_w_tau(R.final_weights(R.load_weights(root)), R.load_metrics(root))
+    assert verdict == "not supported" and "[0.126, 0.634]" in text
+    shutil.rmtree(root / "velocity_flat_proposed" / "seed2")
     _write_training(root / "velocity_flat_proposed" / "seed1", 0.2, 0.05)
     verdict, _ = R.claim_w_tau(R.final_weights(R.load_weights(root)), R.load_metrics(root))
     assert verdict == "unclear (only where measured; one seed: no interval; the means agree with the paper)"

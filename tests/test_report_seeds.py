@@ -115,6 +115,22 @@ def test_an_unclear_verdict_says_which_way_the_means_point_with_or_without_an_in
         "unclear (an interval straddles no effect; the means agree with the paper)"
 
 
+def test_a_margin_claim_is_supported_past_its_margin_and_refuted_only_past_no_effect():
+    # claim 4: ratio >= 1.05 to support, < 1.0 (no effect) to refute.
+    # 1.02, 1.025, 1.03: mean 1.025, s 0.005, half 4.303 * 0.005 / sqrt(3) = 0.0124: [1.0126, 1.0374],
+    # short of the margin but on the paper's side of 1: unclear, not refuted
+    between = C.compare_to([1.02, 1.025, 1.03], "ratio", 1.05, +1, no_effect=1.0)
+    assert between.outcome == "unclear" and "[1.013, 1.037]" in between.text and "refuted below 1" in between.text
+    assert C.compare_to([1.02, 1.025, 1.03], "ratio", 1.05, +1).outcome == "not supported"  # no margin
+    # 0.93, 0.95, 0.97: s 0.02, half 0.0497: [0.9003, 0.9997], entirely below 1
+    assert C.compare_to([0.93, 0.95, 0.97], "ratio", 1.05, +1, no_effect=1.0).outcome == "not supported"
+    assert C.compare_to([1.10, 1.11, 1.12], "ratio", 1.05, +1, no_effect=1.0).outcome == "supported"
+    # the same rule the other way: claimed below 0.1, refuted only above 0.2
+    assert S.interval_verdict(S.Interval(3, 0.15, 0.02), 0.1, -1, 0.2) == "unclear"
+    assert S.interval_verdict(S.Interval(3, 0.25, 0.02), 0.1, -1, 0.2) == "not supported"
+    assert S.interval_verdict(S.Interval(3, 0.05, 0.02), 0.1, -1, 0.2) == "supported"
+
+
 def test_a_claim_is_not_supported_if_any_comparison_is_and_unclear_beats_supported():
     ok, bad, unsure = (C.Comparison("supported", False, "", "supported"),
                        C.Comparison("not supported", False, "", "not supported"),

@@ -23,6 +23,21 @@ from a1_softmix.sim.state import RobotState
 
 KINDS = ("position", "torque")
 
+
+class ConfigError(ValueError):
+    """A config value that is not allowed; the message names the key and the choices."""
+
+
+def config_vector(key: str, value, n: int) -> np.ndarray:
+    """`value` as n finite floats; ConfigError naming `key` otherwise (before any robot is built)."""
+    try:
+        v = np.asarray(value, dtype=float).reshape(-1)
+    except (TypeError, ValueError):
+        raise ConfigError(f"{key}={value}: give {n} numbers") from None
+    if v.shape != (n,) or not np.all(np.isfinite(v)):
+        raise ConfigError(f"{key}={np.asarray(value).tolist()}: give {n} finite numbers")
+    return v
+
 _REGISTRY: dict[str, type["Controller"]] = {}
 
 

@@ -7,7 +7,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from a1_softmix import kinematics, robot
-from a1_softmix.control.base import Controller, register
+from a1_softmix.control.base import ConfigError, Controller, config_vector, register
 from a1_softmix.control.joint_position import affine
 
 
@@ -36,10 +36,11 @@ class IKController(Controller):
 
     def __init__(self, num_envs, params, dt):
         super().__init__(num_envs, params, dt)
-        self.low = np.asarray(params.low, dtype=float)
-        self.high = np.asarray(params.high, dtype=float)
-        if self.low.shape != (3,) or np.any(self.high <= self.low):
-            raise ValueError("controller.members.ik: low/high must be 3 values with high > low")
+        self.low = config_vector("controller.members.ik.low", params.low, 3)
+        self.high = config_vector("controller.members.ik.high", params.high, 3)
+        if np.any(self.high <= self.low):
+            raise ConfigError(f"controller.members.ik: high={self.high.tolist()} must exceed "
+                              f"low={self.low.tolist()} in x, y and z [m]")
         self.q_target = np.tile(robot.DEFAULT_JOINT_POS, (num_envs, 1))
 
     def foot_targets(self, action: np.ndarray) -> np.ndarray:

@@ -7,7 +7,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from a1_softmix import robot
-from a1_softmix.control.base import Controller, register
+from a1_softmix.control.base import ConfigError, Controller, config_vector, register
 
 
 def affine(action: np.ndarray, low: np.ndarray, high: np.ndarray) -> np.ndarray:
@@ -34,10 +34,12 @@ class JointPositionController(Controller):
 
     def __init__(self, num_envs, params, dt):
         super().__init__(num_envs, params, dt)
-        self.low = np.tile(np.asarray(params.low, dtype=float), robot.NUM_LEGS)
-        self.high = np.tile(np.asarray(params.high, dtype=float), robot.NUM_LEGS)
-        if np.any(self.high <= self.low):
-            raise ValueError("controller.members.joint_position: every high must exceed low")
+        low = config_vector("controller.members.joint_position.low", params.low, robot.JOINTS_PER_LEG)
+        high = config_vector("controller.members.joint_position.high", params.high, robot.JOINTS_PER_LEG)
+        if np.any(high <= low):
+            raise ConfigError(f"controller.members.joint_position: high={high.tolist()} must exceed "
+                              f"low={low.tolist()} for hip, thigh and calf [rad]")
+        self.low, self.high = np.tile(low, robot.NUM_LEGS), np.tile(high, robot.NUM_LEGS)
         self.q_target = np.tile(robot.DEFAULT_JOINT_POS, (num_envs, 1))
 
     def process(self, action, state):

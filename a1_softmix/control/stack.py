@@ -23,7 +23,7 @@ from typing import Any
 import numpy as np
 
 from a1_softmix import robot
-from a1_softmix.control.base import Controller, registered
+from a1_softmix.control.base import ConfigError, Controller, registered  # noqa: F401  (ConfigError: re-exported)
 from a1_softmix.sim.state import RobotState
 
 MIXES = ("soft", "sum")
@@ -33,10 +33,6 @@ CONVERTERS = ("position",)
 # Evaluation-time ablations: name -> kinds whose members are switched off.
 ABLATIONS = {"none": (), "no_torque": ("torque",)}
 LOGIT_CLIP = 10.0  # sigmoid(10) = 0.99995
-
-
-class ConfigError(ValueError):
-    """A config value that is not allowed; the message names the key and the choices."""
 
 
 @dataclass

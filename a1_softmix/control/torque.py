@@ -8,7 +8,7 @@ from typing import Optional
 import numpy as np
 
 from a1_softmix import robot
-from a1_softmix.control.base import Controller, register
+from a1_softmix.control.base import ConfigError, Controller, config_vector, register
 
 
 @register("torque")
@@ -29,7 +29,12 @@ class TorqueController(Controller):
     def __init__(self, num_envs, params, dt):
         super().__init__(num_envs, params, dt)
         given = params.scale
-        self.scale = None if given is None else np.tile(np.asarray(given, dtype=float), robot.NUM_LEGS)
+        if given is not None:
+            given = config_vector("controller.members.torque.scale", given, robot.JOINTS_PER_LEG)
+            if np.any(given <= 0):
+                raise ConfigError(f"controller.members.torque.scale={given.tolist()}: must be > 0 [N·m], "
+                                  "or null for the actuator's effort limits")
+        self.scale = None if given is None else np.tile(given, robot.NUM_LEGS)
         self.tau = np.zeros((num_envs, robot.NUM_JOINTS))
 
     def process(self, action, state):

@@ -61,6 +61,9 @@ def check(cfg: TerrainConfig) -> None:
 
     if cfg.grid <= 0 or cfg.height_range < 0:
         raise ConfigError("terrain.grid must be > 0 and terrain.height_range >= 0")
+    if not cfg.friction > 0 or not cfg.restitution >= 0:
+        raise ConfigError(f"terrain.friction={cfg.friction}, terrain.restitution={cfg.restitution}: "
+                          "friction must be > 0, restitution >= 0")
     lowest = (0.0 if cfg.clip_to_plane else -cfg.height_range) if cfg.uneven else 0.0
     if cfg.uneven and cfg.plane_z > lowest:
         raise ConfigError(f"terrain.plane_z={cfg.plane_z}: must be <= {lowest} (the field's lowest point)")

@@ -42,8 +42,8 @@ CONTACT_RATIO_MIN = 1.05    # claim 4: mean w_tau in contact / in flight at leas
 METHOD = ("Verdicts rest on the spread over seeds: a 95% Welch t interval for the difference of two independent"
           " seed groups (the MPC's seeds are its evaluation seeds), a paired t interval over seeds for the"
           " torque ablation of the same policies, a one-sample t interval against claim 3's and claim 4's"
-          " thresholds. 'supported': the interval excludes no effect on the paper's side; 'not supported': it lies"
-          " entirely on the other side; 'unclear': it straddles no effect, or there is no interval (one seed on"
+          " thresholds. 'supported': the interval excludes no effect on the paper's side (claims 3 and 4: lies"
+          " beyond the threshold); 'not supported': it lies entirely on the other side (claim 4: of a ratio of 1); 'unclear': it straddles no effect, or there is no interval (one seed on"
           " a side), where the verdict says which way the means point."
           f" {marks.MARK}: the policy breaks a physics sanity bound (see the tables).")
 
@@ -88,15 +88,19 @@ def compare_groups(a, b, name: str, direction: int = +1, null: float = 0.0) -> C
     return _no_interval(_point(iv.mean, direction, null), f"{name} {iv.mean:+.3f} ({seeds}: no interval)")
 
 
-def compare_to(values, name: str, threshold: float, direction: int) -> Comparison | None:
-    """mean(values) against a threshold (one-sample t); direction +1: the paper says above."""
+def compare_to(values, name: str, threshold: float, direction: int,
+               no_effect: float | None = None) -> Comparison | None:
+    """mean(values) against a threshold (one-sample t); direction +1: the paper says above.
+
+    no_effect: where a threshold with a margin is refuted (claim 4's ratio: 1.0); default the threshold."""
     iv = t_interval(values)
     if not iv.n:
         return None
     rel = "above" if direction > 0 else "below"
     if iv.has_interval:
-        out = interval_verdict(iv, threshold, direction)
-        return Comparison(out, False, f"{name} {rel} {threshold:g}: 95% t interval "
+        out = interval_verdict(iv, threshold, direction, no_effect)
+        refuted = "" if no_effect is None else f", refuted {'below' if direction > 0 else 'above'} {no_effect:g}"
+        return Comparison(out, False, f"{name} {rel} {threshold:g}{refuted}: 95% t interval "
                                       f"[{iv.lo:.3f}, {iv.hi:.3f}] ({out})", _point(iv.mean, direction, threshold))
     return _no_interval(_point(iv.mean, direction, threshold), f"{name} {rel} {threshold:g}: one seed, no interval")
 
@@ -233,8 +237,8 @@ def claim_contact(traces) -> tuple[str, str, dict | None]:
         st["ratio"] = st["mean_contact"] / st["mean_flight"] if st["mean_flight"] > 0 else float("nan")
     s = per_seed[min(per_seed)]
     ratio = s["ratio"]
-    criterion = (f"criterion: ratio >= {CONTACT_RATIO_MIN} (several seeds: its 95% interval over seeds above it)"
-                 " and a majority of robots")
+    criterion = (f"criterion: ratio >= {CONTACT_RATIO_MIN} (several seeds: its 95% interval over seeds above it;"
+                 " below 1, not supported) and a majority of robots")
     if len(per_seed) == 1:
         text = (f"mean w_tau over (step, leg) pairs: foot in contact {s['mean_contact']:.4f} "
                 f"(n={s['n_contact']}), in flight {s['mean_flight']:.4f} (n={s['n_flight']}), "
@@ -250,7 +254,7 @@ def claim_contact(traces) -> tuple[str, str, dict | None]:
         return "not measured", text, s
     higher = sum(v["robots_contact_higher"] for v in per_seed.values())
     compared = sum(v["robots_compared"] for v in per_seed.values())
-    cmp = compare_to([v["ratio"] for v in per_seed.values()], "ratio", CONTACT_RATIO_MIN, +1)
+    cmp = compare_to([v["ratio"] for v in per_seed.values()], "ratio", CONTACT_RATIO_MIN, +1, no_effect=1.0)
     if len(per_seed) > 1:
         text += f"; contact mean higher in {higher} of {compared} robots; {cmp.text} ({criterion})"
     out, point = cmp.outcome, cmp.point

@@ -180,7 +180,7 @@ def plot_tables(metrics: pd.DataFrame, t3: pd.DataFrame, t4: pd.DataFrame, path:
         return False
     fig, axes = plt.subplots(1, 3, figsize=(13, 4.2), gridspec_kw={"width_ratios": [5, 2, 3]})
     for ax, (title, task, terrains, ctrls, _) in zip(axes[:2], _TABLE_PANELS):
-        ticks = []
+        ticks, lowest = [], 0.0  # the axis starts at 0 unless a return or an interval goes below
         for i, (terrain, c) in enumerate((t, c) for t in terrains for c in ctrls):
             st = seed_table(metrics, task, terrain, c)
             vals = st["mean_return"].dropna().to_numpy(float) if "mean_return" in st else np.array([])
@@ -189,6 +189,7 @@ def plot_tables(metrics: pd.DataFrame, t3: pd.DataFrame, t4: pd.DataFrame, path:
                 ax.text(i, 0, "not run", ha="center", va="bottom", fontsize=7, rotation=90, color="0.4")
                 continue
             iv = t_interval(vals)
+            lowest = min(lowest, float(vals.min()), iv.lo if iv.has_interval else 0.0)
             col = f"C{ctrls.index(c)}"
             ax.plot(np.full(len(vals), i) + np.linspace(-0.12, 0.12, len(vals)), vals, "o", ms=4, color=col,
                     alpha=0.8, label=None)
@@ -197,11 +198,11 @@ def plot_tables(metrics: pd.DataFrame, t3: pd.DataFrame, t4: pd.DataFrame, path:
         ax.set_xticks(range(len(ticks)), ticks, fontsize=8)
         ax.set_xlim(-0.6, len(ticks) - 0.4)
         ax.set_ylabel("episode return (ours)")
-        ax.set_ylim(bottom=0.0)
+        ax.set_ylim(bottom=lowest)
         ax.set_title(title, fontsize=10)
         ax.grid(alpha=0.3, axis="y")
     ax = axes[2]
-    labels = []
+    labels, lowest = [], 0.0
     for t, (_, _, terrains, _, ratios) in zip((t3, t4), _TABLE_PANELS):
         for terrain in terrains:
             for col in ratios:
@@ -215,12 +216,13 @@ def plot_tables(metrics: pd.DataFrame, t3: pd.DataFrame, t4: pd.DataFrame, path:
                 if isinstance(ours, str):
                     ax.text(i, 0.05, "not run", ha="center", fontsize=7, rotation=90, color="0.4")
                 else:
+                    lowest = min(lowest, float(ours))
                     ax.plot([i], [ours], "o", color="k", ms=6, label="ours (ratio of seed means)" if i == 0 else None)
     ax.axhline(1.0, color="0.5", lw=0.8)
     ax.set_xticks(range(len(labels)), labels, fontsize=7)
     ax.set_xlim(-0.6, len(labels) - 0.4)
     ax.set_ylabel("ratio of returns [-]")
-    ax.set_ylim(bottom=0.0)
+    ax.set_ylim(bottom=lowest)
     ax.set_title("ratios: ours vs the paper's", fontsize=10)
     ax.grid(alpha=0.3, axis="y")
     ax.legend(fontsize=7, loc="best")

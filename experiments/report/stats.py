@@ -5,7 +5,8 @@
   (unequal variances, Welch-Satterthwaite degrees of freedom).
 - ``paired_interval``: mean of per-seed differences (the same policies under two protocols).
 - ``interval_verdict``: 'supported' where the interval lies entirely on the paper's side of
-  no effect, 'not supported' where it lies entirely on the other side, 'unclear' otherwise.
+  no effect (or of a claim's margin), 'not supported' where it lies entirely on the other side
+  of no effect, 'unclear' otherwise.
 """
 
 from __future__ import annotations
@@ -79,12 +80,17 @@ def paired_interval(a: dict, b: dict) -> Interval:
     return t_interval([a[s] - b[s] for s in common])
 
 
-def interval_verdict(iv: Interval, null: float = 0.0, direction: int = +1) -> str:
-    """Where the interval lies relative to `null` (no effect); direction +1: the paper says above."""
+def interval_verdict(iv: Interval, null: float = 0.0, direction: int = +1,
+                     refute_at: float | None = None) -> str:
+    """Where the interval lies relative to `null` (no effect); direction +1: the paper says above.
+
+    refute_at: where a claim with a margin is refuted (default `null`): a ratio claimed to be at
+    least 1.05 is supported above 1.05 but refuted only below 1.0, its no effect."""
+    refute_at = null if refute_at is None else refute_at
     lo, hi = (iv.lo, iv.hi) if direction > 0 else (-iv.hi, -iv.lo)
-    null = null if direction > 0 else -null
+    null, refute_at = (null, refute_at) if direction > 0 else (-null, -refute_at)
     if lo > null:
         return "supported"
-    if hi < null:
+    if hi < refute_at:
         return "not supported"
     return "unclear"

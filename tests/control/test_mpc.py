@@ -155,8 +155,9 @@ def test_controller_contract():
 
 @pytest.mark.parametrize("case", ["infeasible", "nan_state"])
 def test_failed_qp_takes_fallback_and_counts(case):
-    params = MPCController.Params(friction=-0.5 if case == "infeasible" else 0.6)
-    ctrl = MPCController(1, params, 0.005)
+    ctrl = MPCController(1, MPCController.Params(), 0.005)
+    if case == "infeasible":  # a negative friction pyramid, which the config refuses
+        ctrl.qp = SparseMPC(1, dataclasses.replace(ctrl.qp_config, friction=-0.5), robot.GRAVITY)
     state = _standing()
     ctrl.reset(np.array([0]), state)
     if case == "nan_state":

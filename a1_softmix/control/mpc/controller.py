@@ -33,7 +33,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from a1_softmix import kinematics, robot
-from a1_softmix.control.base import Controller, register
+from a1_softmix.control.base import ConfigError, Controller, config_vector, register
 from a1_softmix.control.mpc import ground, swing
 from a1_softmix.control.mpc.gait import TrotGait
 from a1_softmix.control.mpc.model import body_model
@@ -66,6 +66,30 @@ def matrix_to_rpy(R: np.ndarray) -> np.ndarray:
     pitch = np.arcsin(np.clip(-R[:, 2, 0], -1.0, 1.0))
     yaw = np.arctan2(R[:, 1, 0], R[:, 0, 0])
     return np.stack([roll, pitch, yaw], -1)
+
+
+def _check(p) -> None:
+    """ConfigError naming the first bad value of MPCController.Params (before any solve)."""
+    key = "controller.members.mpc."
+    for name in ("horizon", "max_iter", "osqp_check_termination"):
+        if int(getattr(p, name)) != getattr(p, name) or getattr(p, name) < 1:
+            raise ConfigError(f"{key}{name}={getattr(p, name)}: must be an integer >= 1")
+    for name in ("mpc_dt", "solve_period", "friction", "fz_max", "eps_abs", "eps_rel", "osqp_rho",
+                 "body_height", "swing_time", "stance_min", "stance_max"):
+        if not getattr(p, name) > 0:
+            raise ConfigError(f"{key}{name}={getattr(p, name)}: must be > 0")
+    if not 0 <= p.fz_min < p.fz_max:
+        raise ConfigError(f"{key}fz_min={p.fz_min}: must be in [0, fz_max={p.fz_max}) [N]")
+    if p.stance_max < p.stance_min:
+        raise ConfigError(f"{key}stance_max={p.stance_max}: must be >= stance_min={p.stance_min} [s]")
+    if p.mass is not None and not p.mass > 0:
+        raise ConfigError(f"{key}mass={p.mass}: must be > 0 [kg], or null for the URDF's")
+    if p.inertia is not None:
+        config_vector(key + "inertia", p.inertia, 9)
+    if np.any(config_vector(key + "weights", p.weights, 12) < 0) or p.force_weight < 0:
+        raise ConfigError(f"{key}weights, force_weight: must be >= 0")
+    config_vector(key + "swing_kp", p.swing_kp, 3)
+    config_vector(key + "swing_kd", p.swing_kd, 3)
 
 
 @register("mpc")
@@ -126,6 +150,7 @@ class MPCController(Controller):
             params = self.Params(**params)
         super().__init__(num_envs, params, dt)
         p = params
+        _check(p)
         self.solve_every = max(1, int(round(p.solve_period / dt)))  # physics substeps per solve
         model = body_model()
         self.mass = float(p.mass) if p.mass is not None else model.mass
