@@ -5,7 +5,8 @@
 A run directory with checkpoints (``model_<it>.pt``) and no summary.json is still training.
 Its last checkpoint, its resolved config (``.hydra/config.yaml`` as ``config.yaml``),
 ``training.csv`` and ``weights.csv`` are copied to ``<out>/<run>/seed<N>/``, replacing what an
-earlier stash left there; the stash of a run that has since finished is removed (its files
+earlier stash left there, with a ``RESUME.md`` that gives its iteration, the commits it was
+trained at (the checkpoint's ``infos.commits``) and the two commands that continue it; the stash of a run that has since finished is removed (its files
 are collected into results/runs/ by ``make reproduce``). Safe to run while the trainings run:
 the trainer writes a checkpoint under a temporary name and renames it (``Runner._write``), and a
 checkpoint younger than ``SETTLE_S`` seconds is passed over for the one before it all the same
@@ -22,6 +23,28 @@ import time
 from pathlib import Path
 
 SETTLE_S = 10.0
+
+
+def resume_note(run: Path, ckpt: Path, runs: Path) -> str:
+    """RESUME.md of a stashed run: where it stands and how to continue it on a fresh checkout."""
+    name = f"{run.parent.name}/{run.name}"
+    overrides = run / ".hydra" / "overrides.yaml"
+    args = ([ln[2:].strip() for ln in overrides.read_text().splitlines() if ln.startswith("- ")]
+            if overrides.exists() else ["<the training's overrides: see config.yaml>"])
+    try:  # a checkpoint of a1_softmix.runner (torch only when there is one to read)
+        import torch
+
+        infos = torch.load(ckpt, map_location="cpu", weights_only=False).get("infos") or {}
+        commits = ", ".join(c[:7] for c in infos.get("commits", [])) or "not recorded"
+    except Exception:  # noqa: BLE001  (not a torch file: say so, keep the stash)
+        commits = "unknown (the checkpoint could not be read)"
+    it = ckpt.stem.split("_")[1]
+    dst = f"{runs.as_posix()}/{name}"
+    return (f"# {name} at iteration {it}\n\n"
+            f"Checkpoint `{ckpt.name}`, trained at commits {commits}.\n"
+            f"To continue (`make test` once builds .venv):\n\n```bash\n"
+            f"mkdir -p {dst} && cp results/in_progress/{name}/* {dst}/\n"
+            f"python -m a1_softmix.train {' '.join(args)}   # finds the checkpoint and resumes\n```\n")
 
 
 def last_checkpoint(run: Path, settle_s: float = SETTLE_S) -> Path | None:
@@ -54,6 +77,7 @@ def stash(runs: Path, out: Path) -> list[str]:
                           (run / "weights.csv", "weights.csv")):
             if src.exists():
                 shutil.copy2(src, dst / name)
+        (dst / "RESUME.md").write_text(resume_note(run, ckpt, runs))
         done.append(f"{run.parent.name}/{run.name}: {ckpt.name}")
     return done
 

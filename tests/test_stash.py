@@ -41,7 +41,23 @@ def test_stash_copies_unfinished_runs_and_removes_the_stash_of_finished_ones(tmp
     (out / "velocity_uneven_hybrid" / "seed1" / "model_459.pt").write_bytes(b"old")
     lines = stash(runs, out)
     kept = out / "velocity_uneven_hybrid" / "seed1"
-    assert sorted(p.name for p in kept.iterdir()) == ["config.yaml", "model_850.pt", "training.csv"]
+    assert sorted(p.name for p in kept.iterdir()) == ["RESUME.md", "config.yaml", "model_850.pt", "training.csv"]
     assert (kept / "model_850.pt").read_bytes() == b"ckpt850"
     assert not (out / "velocity_flat_hybrid" / "seed1").exists()
     assert lines == ["velocity_flat_hybrid/seed1: finished, stash removed", "velocity_uneven_hybrid/seed1: model_850.pt"]
+
+
+def test_the_resume_note_names_the_iteration_the_commits_and_the_command(tmp_path):
+    import torch
+
+    runs, out = tmp_path / "runs", tmp_path / "in_progress"
+    run = _run(runs, "velocity_uneven_hybrid", [800])
+    (run / ".hydra" / "overrides.yaml").write_text("- +task=velocity\n- terrain=uneven\n- seed=1\n")
+    torch.save({"iter": 820, "infos": {"commits": ["d9a285a2afa4", "24e20b191b52"]}}, run / "model_820.pt")
+    os.utime(run / "model_820.pt", (time.time() - 60, time.time() - 60))
+    stash(runs, out)
+    note = (out / "velocity_uneven_hybrid" / "seed1" / "RESUME.md").read_text()
+    assert note.startswith("# velocity_uneven_hybrid/seed1 at iteration 820")
+    assert "commits d9a285a, 24e20b1" in note
+    assert f"cp results/in_progress/velocity_uneven_hybrid/seed1/* {runs.as_posix()}/velocity_uneven_hybrid/seed1/" in note
+    assert "python -m a1_softmix.train +task=velocity terrain=uneven seed=1" in note
