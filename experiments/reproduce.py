@@ -23,6 +23,7 @@ import pandas as pd
 
 from a1_softmix.config import controller_trainable
 from a1_softmix.runner import training_csv_from_tensorboard
+from experiments.plan import BASELINES, MPC_EVAL_SEEDS, SEEDS
 from experiments.report.runs import parse_run_name
 from experiments.report.traces import COLUMNS as TRACE_COLUMNS
 
@@ -40,13 +41,6 @@ class Stage:
     cost: float  # relative expected wall time, for the ETA
 
 
-# Training seeds of every Table III/IV cell, and the MPC's evaluation seeds (it has no
-# training seed; eval seed 12345 is the protocol's default). Smoke scale runs two of each,
-# so every stage and the seed statistics run, in minutes.
-SEEDS = {"paper": (1, 2, 3), "smoke": (1, 2)}
-MPC_EVAL_SEEDS = {"paper": (12345, 12346, 12347), "smoke": (12345, 12346)}
-
-
 # Trainings of a sweep run two at a time, one core each (Hydra's joblib launcher). On this
 # 2-core machine, over neighbouring iterations of one run (results/speed/*_alone_vs_side_by_side
 # .json): velocity/flat 2.17 s/it alone on 2 workers vs 4.46 side by side, uneven 3.37 vs 5.70,
@@ -62,20 +56,18 @@ def stages(scale: str, out: Path) -> list[Stage]:
     n = len(SEEDS[scale])
     runs = ROOT / "runs" / scale
     return [
-        Stage("train joint-PD baseline (velocity, flat, seed 1)",
-              ["-m", "a1_softmix.train", "+task=velocity", "controller=joint_pd", s], 1.0),
+        *[Stage(f"train the {c} baseline ({t}, {tr}, seed 1)",
+                ["-m", "a1_softmix.train", f"+task={t}", f"terrain={tr}", f"controller={c}", s], 1.0)
+          for t, tr, c in BASELINES],
         Stage(f"train Table III policies (velocity x flat,uneven x proposed,hybrid x {n} seeds)",
               [*train, "+experiment=table3", seeds, s], 4.0 * n),  # uneven 1.04-1.28x flat per iteration (results/speed)
         Stage(f"train Table IV policies (dash x flat x proposed,hybrid x {n} seeds)",
               [*train, "+experiment=table4", seeds, s], 2.0 * n),
-        Stage("train the dash position-only mix (seed 1)",
-              ["-m", "a1_softmix.train", "+task=dash", "controller=position_only", s], 1.0),
         Stage("evaluate Table III policies", [*evaluate, "+experiment=table3", seeds, s], 0.1 * n),
         Stage("evaluate Table IV policies", [*evaluate, "+experiment=table4", seeds, s], 0.05 * n),
-        Stage("evaluate the dash position-only mix",
-              ["-m", "a1_softmix.evaluate", "+task=dash", "controller=position_only", s], 0.03),
-        Stage("evaluate joint-PD baseline",
-              ["-m", "a1_softmix.evaluate", "+task=velocity", "controller=joint_pd", s], 0.03),
+        *[Stage(f"evaluate the {c} baseline ({t}, {tr})",
+                ["-m", "a1_softmix.evaluate", f"+task={t}", f"terrain={tr}", f"controller={c}", s], 0.03)
+          for t, tr, c in BASELINES],
         Stage(f"evaluate the MPC (velocity x flat,uneven x {len(MPC_EVAL_SEEDS[scale])} eval seeds)",
               [*evaluate, "+experiment=mpc", "eval.seed=" + ",".join(map(str, MPC_EVAL_SEEDS[scale])), s], 0.9),
         Stage("evaluate the no-torque ablation (velocity x flat,uneven)",
@@ -83,7 +75,7 @@ def stages(scale: str, out: Path) -> list[Stage]:
         Stage("evaluate the no-torque ablation (dash)",
               [*evaluate, "+task=dash", "controller=proposed", "ablation=no_torque", seeds, s], 0.05 * n),
         Stage("figures, tables, report",
-              ["-m", "experiments.report", "--runs", str(runs), "--out", str(out),
+              ["-m", "experiments.report", "--runs", str(runs), "--out", str(out), "--scale", scale,
                *(["--legacy", str(LEGACY)] if scale == "paper" and LEGACY.is_dir() else [])], 0.01),
         Stage("collect policies and summaries", ["collect", str(runs), str(out)], 0.01),
         Stage("GIFs of every seed-1 policy", ["gifs", str(runs), str(out / "gifs"), "4.0" if scale == "paper" else "0.4"],

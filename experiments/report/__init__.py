@@ -23,6 +23,7 @@ Where things are:
     traces.py   evaluation traces: flight phases, weight in contact vs in flight
     figures.py  figures 3-6
     claims.py   the paper's five claims and their verdicts
+    progress.py how far the plan (experiments/plan.py) has got: the README's progress table
     readme.py   README.md
     build.py    the pipeline and the command line
 """

@@ -7,8 +7,11 @@ from pathlib import Path
 
 import pandas as pd
 
+from experiments.plan import SEEDS
+
 from . import claims as C
 from . import figures as F
+from .progress import progress, progress_markdown
 from .readme import write_readme, write_runs_md
 from .runs import load_all_traces, load_metrics, load_summaries, load_traces, load_training, load_weights
 from .tables import (extra_markdown, make_extra_table, make_table3, make_table4, seeds3, seeds4, table3_markdown,
@@ -16,7 +19,8 @@ from .tables import (extra_markdown, make_extra_table, make_table3, make_table4,
 from .weights import final_weights
 
 
-def build(runs_root: Path, out: Path, legacy_root: Path | None = None) -> dict:
+def build(runs_root: Path, out: Path, legacy_root: Path | None = None, scale: str = "paper") -> dict:
+    """scale: the plan the progress section counts against (experiments/plan.py)."""
     out.mkdir(parents=True, exist_ok=True)
     summaries, metrics, weights = load_summaries(runs_root), load_metrics(runs_root), load_weights(runs_root)
     t3, t4 = make_table3(metrics), make_table4(metrics)
@@ -63,11 +67,12 @@ def build(runs_root: Path, out: Path, legacy_root: Path | None = None) -> dict:
         (5, C.CLAIM_TITLES[4], *C.claim_no_torque(metrics)),
     ]
     write_runs_md(out, runs_root, summaries, metrics, fw)
-    write_readme(out, runs_root, summaries, metrics, t3, t4, figures, claims, extra)
+    prog = progress(metrics, runs_root, out / "in_progress", scale)
+    write_readme(out, runs_root, summaries, metrics, t3, t4, figures, claims, extra, progress_markdown(prog, scale))
     print(f"wrote {out / 'table3.csv'}, {out / 'table4.csv'}, {out / 'README.md'}, {out / 'runs.md'}")
     for num, title, verdict, _ in claims:
         print(f"claim ({num}) {title}: {verdict}")
-    return {"table3": t3, "table4": t4, "figures": figures, "claims": claims, "contact": stats4}
+    return {"table3": t3, "table4": t4, "figures": figures, "claims": claims, "contact": stats4, "progress": prog}
 
 
 def main(argv: list[str] | None = None) -> dict:
@@ -78,7 +83,9 @@ def main(argv: list[str] | None = None) -> dict:
     ap.add_argument("--out", type=Path, default=Path("results"), help="where the tables, figures, README go")
     ap.add_argument("--legacy", type=Path, default=None,
                     help="earlier runs (results/runs_legacy) whose final action std the std figure shows")
+    ap.add_argument("--scale", default="paper", choices=sorted(SEEDS),
+                    help="the scale whose plan (experiments/plan.py) the progress section counts")
     a = ap.parse_args(argv)
     if not a.runs.is_dir():
         print(f"note: --runs {a.runs} does not exist; every run is 'not run'")
-    return build(a.runs, a.out, a.legacy)
+    return build(a.runs, a.out, a.legacy, a.scale)

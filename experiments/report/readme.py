@@ -164,7 +164,7 @@ def write_runs_md(out: Path, runs_root: Path, summaries, metrics, fw) -> str:
 
 
 def write_readme(out: Path, runs_root: Path, summaries, metrics, t3, t4, figures: dict, claims,
-                 extra: pd.DataFrame | None = None) -> str:
+                 extra: pd.DataFrame | None = None, progress_md: str | None = None) -> str:
     scales = sorted({str(s) for s in summaries.get("scale", pd.Series(dtype=str)).dropna()})
     seeds = sorted({int(s) for s in pd.concat([summaries.get("seed", pd.Series(dtype=int)),
                                                 metrics.get("seed", pd.Series(dtype=int))]).dropna()})
@@ -179,6 +179,7 @@ def write_readme(out: Path, runs_root: Path, summaries, metrics, t3, t4, figures
         " Every run and evaluation behind these numbers, with its commit: [runs.md](runs.md).",
         "",
         *_status_notes(out),
+        *(["## Progress (from the run files)", "", progress_md] if progress_md else []),
         "## Setup",
         "",
         f"- Scale(s): {', '.join(scales) or 'n/a'}; seeds: {', '.join(map(str, seeds)) or 'n/a'}.",

@@ -1,0 +1,96 @@
+"""How far the plan (experiments/plan.py) has got, from the run files alone.
+
+Each training ``make reproduce`` runs is 'evaluated' (a metrics.json of the plain protocol),
+'trained' (summary.json, no evaluation yet), 'training' (a checkpoint under --runs, or its
+stash in <out>/in_progress/, at the iteration of the latest), or 'not started'; each MPC
+evaluation seed is 'evaluated' or 'not started'.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pandas as pd
+
+from experiments import plan
+
+from .runs import checkpoint_iteration
+from .text import fmt, md_table, run_label
+
+STATES = ("evaluated", "trained", "training", "not started")
+
+
+def _return(metrics: pd.DataFrame, task: str, terrain: str, controller: str, protocol: str = "none",
+            **key) -> float | None:
+    """Mean return of one seed's evaluations under a protocol (key: seed=... or eval_seed=...)."""
+    if metrics.empty:
+        return None
+    m = metrics[(metrics.task == task) & (metrics.terrain == terrain) & (metrics.controller == controller)
+                & (metrics.protocol == protocol)]
+    (k, v), = key.items()
+    if k not in m:
+        return None
+    m = m[pd.to_numeric(m[k], errors="coerce") == v]
+    return float(m["mean_return"].mean()) if len(m) and "mean_return" in m else None
+
+
+def progress(metrics: pd.DataFrame, runs_root: Path, stash_root: Path | None, scale: str) -> pd.DataFrame:
+    """One row per planned training or MPC evaluation seed: task, terrain, controller, seed,
+    seed_kind ('seed' or 'eval seed'), state (one of STATES), iteration (training only), mean_return
+    and no_torque_return (the ablation's, where it was evaluated)."""
+    rows = []
+    for task, terrain, controller, seed in plan.trainings(scale):
+        name = f"{task}_{terrain}_{controller}"
+        run = Path(runs_root) / name / f"seed{seed}"
+        ret = _return(metrics, task, terrain, controller, seed=seed)
+        it = None
+        if ret is not None:
+            state = "evaluated"
+        elif (run / "summary.json").is_file():
+            state = "trained"
+        else:
+            its = [checkpoint_iteration(run)]
+            if stash_root is not None:
+                its.append(checkpoint_iteration(Path(stash_root) / name / f"seed{seed}"))
+            its = [i for i in its if i is not None]
+            it = max(its) if its else None
+            state = "training" if it is not None else "not started"
+        rows.append({"task": task, "terrain": terrain, "controller": controller, "seed": seed,
+                     "seed_kind": "seed", "state": state, "iteration": it, "mean_return": ret,
+                     "no_torque_return": _return(metrics, task, terrain, controller, "no_torque", seed=seed)})
+    for task, terrain, controller, seed in plan.mpc_evaluations(scale):
+        ret = _return(metrics, task, terrain, controller, eval_seed=seed)
+        rows.append({"task": task, "terrain": terrain, "controller": controller, "seed": seed,
+                     "seed_kind": "eval seed", "state": "evaluated" if ret is not None else "not started",
+                     "iteration": None, "mean_return": ret, "no_torque_return": None})
+    return pd.DataFrame(rows)
+
+
+def _entry(r) -> str:
+    if r.state == "evaluated":
+        abl = f"; no torque {fmt(r.no_torque_return, 2)}" if pd.notna(r.no_torque_return) else ""
+        return f"{r.seed} ({fmt(r.mean_return, 2)}{abl})"
+    if r.state == "training":
+        return f"{r.seed} (iteration {int(r.iteration)})"
+    return str(r.seed)
+
+
+def progress_markdown(prog: pd.DataFrame, scale: str) -> str:
+    """The README's progress section: a count line and one row per cell, seeds by state."""
+    tr = prog[prog.seed_kind == "seed"]
+    mpc = prog[prog.seed_kind == "eval seed"]
+    n = tr.state.value_counts()
+    head = (f"Of the {len(tr)} trainings that `make reproduce` runs at {scale} scale (experiments/plan.py):"
+            f" {n.get('evaluated', 0)} trained and evaluated, {n.get('trained', 0)} trained and not yet"
+            f" evaluated, {n.get('training', 0)} under way (resumable: the iteration of the last checkpoint),"
+            f" {n.get('not started', 0)} not started. The MPC, which has no training:"
+            f" {int((mpc.state == 'evaluated').sum())} of {len(mpc)} evaluation seeds."
+            " Returns: the plain protocol, and where run the no-torque ablation (64 robots × 20 s at paper scale).")
+    rows = []
+    for (task, terrain, controller), g in prog.groupby(["task", "terrain", "controller"], sort=False):
+        kind = g.seed_kind.iloc[0]
+        cells = ["; ".join(_entry(r) for r in g.itertuples() if r.state == s) or "—" for s in STATES]
+        rows.append([run_label(task, terrain, controller) + (" (eval seeds)" if kind == "eval seed" else ""),
+                     *cells])
+    return head + "\n\n" + md_table(["cell", "evaluated (return)", "trained, not evaluated",
+                                      "training (iteration)", "not started"], rows)

@@ -1,0 +1,84 @@
+"""The plan make reproduce runs (experiments/plan.py) and the README's progress table over it."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from experiments import plan, reproduce
+from experiments.report.progress import progress, progress_markdown
+from experiments.report.runs import load_metrics
+
+
+def test_the_plan_is_every_table_cell_times_its_seeds_plus_the_two_seed_1_baselines():
+    got = plan.trainings("paper")
+    cells = {(t, tr, c) for t, tr, c, _ in got}
+    assert cells == {("velocity", "flat", "proposed"), ("velocity", "flat", "hybrid"),
+                     ("velocity", "uneven", "proposed"), ("velocity", "uneven", "hybrid"),
+                     ("dash", "flat", "proposed"), ("dash", "flat", "hybrid"),
+                     ("velocity", "flat", "joint_pd"), ("dash", "flat", "position_only")}
+    assert len(got) == 6 * 3 + 2 and len(set(got)) == len(got)
+    assert ("velocity", "flat", "joint_pd", 1) in got and ("velocity", "flat", "joint_pd", 2) not in got
+    assert plan.mpc_evaluations("smoke") == [("velocity", "flat", "mpc", 12345), ("velocity", "flat", "mpc", 12346),
+                                             ("velocity", "uneven", "mpc", 12345), ("velocity", "uneven", "mpc", 12346)]
+
+
+def test_a_sweep_file_without_a_controller_axis_is_named_in_the_error(tmp_path, monkeypatch):
+    (tmp_path / "bad.yaml").write_text("defaults:\n  - /task: dash\nhydra:\n  sweeper:\n    params:\n      terrain: flat\n")
+    monkeypatch.setattr(plan, "EXPERIMENTS", tmp_path)
+    with pytest.raises(ValueError, match=r"bad\.yaml: names no controller"):
+        plan.sweep_cells("bad")
+
+
+def test_reproduce_trains_and_evaluates_the_baselines_of_the_plan():
+    argvs = [" ".join(st.argv) for st in reproduce.stages("smoke", reproduce.ROOT / "scratch")]
+    for task, terrain, controller in plan.BASELINES:
+        for module in ("a1_softmix.train", "a1_softmix.evaluate"):
+            assert sum(f"-m {module} +task={task} terrain={terrain} controller={controller}" in a
+                       for a in argvs) == 1, (module, controller)
+
+
+def _touch(path, text="x"):
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(text)
+
+
+def _eval(run, tag, **m):
+    _touch(run / "eval" / tag / "metrics.json", json.dumps({"mean_return": 0.0, "eval_seed": 12345, **m}))
+
+
+def test_each_planned_training_is_counted_in_the_state_its_files_show(tmp_path):
+    runs, stash = tmp_path / "runs", tmp_path / "results" / "in_progress"
+    done = runs / "velocity_flat_proposed" / "seed1"
+    _touch(done / "summary.json", "{}")
+    _eval(done, "none", ablation="none", mean_return=56.5)
+    _eval(done, "no_torque", ablation="no_torque", mean_return=46.25)
+    _touch(runs / "velocity_flat_proposed" / "seed2" / "summary.json", "{}")      # trained, no eval yet
+    for it in (0, 50, 100):                                                      # training here ...
+        _touch(runs / "velocity_uneven_hybrid" / "seed2" / f"model_{it}.pt")
+    _touch(stash / "dash_flat_hybrid" / "seed1" / "model_895.pt")               # ... or only in a stash
+    _touch(runs / "dash_flat_hybrid" / "seed1" / "model_850.pt")                 # older than the stash
+    mpc = runs / "velocity_flat_mpc" / "seed1"
+    _eval(mpc, "none", ablation="none", mean_return=57.0)
+    _eval(mpc, "none_seed12346", ablation="none", mean_return=58.0, eval_seed=12346)
+
+    prog = progress(load_metrics(runs), runs, stash, "smoke").set_index(["task", "terrain", "controller", "seed"]).sort_index()
+    assert len(prog) == len(plan.trainings("smoke")) + len(plan.mpc_evaluations("smoke"))
+    r = prog.loc[("velocity", "flat", "proposed", 1)]
+    assert (r.state, r.mean_return, r.no_torque_return) == ("evaluated", 56.5, 46.25)
+    assert prog.loc[("velocity", "flat", "proposed", 2)].state == "trained"
+    assert tuple(prog.loc[("velocity", "uneven", "hybrid", 2)][["state", "iteration"]]) == ("training", 100)
+    assert tuple(prog.loc[("dash", "flat", "hybrid", 1)][["state", "iteration"]]) == ("training", 895)
+    assert prog.loc[("dash", "flat", "position_only", 1)].state == "not started"
+    assert list(prog.loc[("velocity", "flat", "mpc")].state) == ["evaluated", "evaluated"]
+    assert list(prog.loc[("velocity", "uneven", "mpc")].state) == ["not started", "not started"]
+
+    md = progress_markdown(prog.reset_index(), "smoke")
+    n = len(plan.trainings("smoke"))
+    assert (f"Of the {n} trainings that `make reproduce` runs at smoke scale (experiments/plan.py): 1 trained and"
+            f" evaluated, 1 trained and not yet evaluated, 2 under way") in md
+    assert f"{n - 4} not started" in md and "2 of 4 evaluation seeds" in md
+    assert "| velocity / flat / proposed | 1 (56.50; no torque 46.25) | 2 | — | — |" in md
+    assert "| dash / flat / hybrid | — | — | 1 (iteration 895) | 2 |" in md
+    assert "| velocity / flat / mpc (eval seeds) | 12345 (57.00); 12346 (58.00) | — | — | — |" in md
