@@ -1,8 +1,8 @@
 """The whole paper pipeline: ``python -m experiments.reproduce scale=paper|smoke``.
 
-Stages run one after another, each as its own process: the Table III/IV training sweeps two
-trainings at a time, one worker each (Hydra's joblib launcher, ``SIDE_BY_SIDE``), every other
-stage one job at a time on every core. Every stage can be interrupted and started
+Stages run one after another, each as its own process: the uneven and dash training sweeps
+two trainings at a time, one worker each (Hydra's joblib launcher, ``SIDE_BY_SIDE``), every
+other stage one job at a time on every core (the faster way for each: below). Every stage can be interrupted and started
 again: trainings resume from their last checkpoint and skip when finished; evaluations
 skip when their metrics.json was made from the same config and policy file (its
 ``fingerprint``; code changes do not count, each metrics.json names its commit, and
@@ -41,11 +41,12 @@ class Stage:
     cost: float  # relative expected wall time, for the ETA
 
 
-# Trainings of a sweep run two at a time, one core each (Hydra's joblib launcher). On this
-# 2-core machine, over neighbouring iterations of one run (results/speed/*_alone_vs_side_by_side
-# .json): velocity/flat 2.17 s/it alone on 2 workers vs 4.46 side by side, uneven 3.37 vs 5.70,
-# dash 3.62 vs 4.77: these 18 trainings two at a time and the other two alone take 28 h, all
-# 20 one at a time 34 h.
+# The faster way per cell, measured on this 2-core machine over neighbouring iterations of one
+# run (results/speed/*_alone_vs_side_by_side.json): velocity/flat 2.17 s/it alone on 2 workers
+# vs 4.46 for each of two side by side (alone 3% faster), uneven 3.37 vs 5.70 (side by side
+# 15% faster), dash 3.62 vs 4.77 (34% faster). So the flat trainings run one at a time on
+# both cores, the uneven and dash ones two at a time, one core each (Hydra's joblib launcher):
+# 28 h for the 20, against 34 h one at a time.
 SIDE_BY_SIDE = ["hydra/launcher=joblib", "hydra.launcher.n_jobs=2", "env.num_workers=1", "train.torch_threads=1"]
 
 
@@ -59,10 +60,13 @@ def stages(scale: str, out: Path) -> list[Stage]:
         *[Stage(f"train the {c} baseline ({t}, {tr}, seed 1)",
                 ["-m", "a1_softmix.train", f"+task={t}", f"terrain={tr}", f"controller={c}", s], 1.0)
           for t, tr, c in BASELINES],
-        Stage(f"train Table III policies (velocity x flat,uneven x proposed,hybrid x {n} seeds)",
-              [*train, "+experiment=table3", seeds, s], 4.0 * n),  # uneven 1.04-1.28x flat per iteration (results/speed)
-        Stage(f"train Table IV policies (dash x flat x proposed,hybrid x {n} seeds)",
-              [*train, "+experiment=table4", seeds, s], 2.0 * n),
+        # a command-line terrain= replaces the sweep file's terrain axis (Hydra's basic sweeper)
+        Stage(f"train Table III flat policies (velocity x flat x proposed,hybrid x {n} seeds, one at a time)",
+              ["-m", "a1_softmix.train", "-m", "+experiment=table3", "terrain=flat", seeds, s], 2.0 * n),
+        Stage(f"train Table III uneven policies (velocity x uneven x proposed,hybrid x {n} seeds, two at a time)",
+              [*train, "+experiment=table3", "terrain=uneven", seeds, s], 2.6 * n),
+        Stage(f"train Table IV policies (dash x flat x proposed,hybrid x {n} seeds, two at a time)",
+              [*train, "+experiment=table4", seeds, s], 2.2 * n),
         Stage("evaluate Table III policies", [*evaluate, "+experiment=table3", seeds, s], 0.1 * n),
         Stage("evaluate Table IV policies", [*evaluate, "+experiment=table4", seeds, s], 0.05 * n),
         *[Stage(f"evaluate the {c} baseline ({t}, {tr})",
@@ -116,7 +120,7 @@ def collect(runs: Path, out: Path) -> None:
 
 
 def render_all(runs: Path, out: Path, seconds: float) -> None:
-    """One GIF per trained policy and per MPC run; skips GIFs newer than their policy."""
+    """One GIF per seed-1 policy and per evaluated MPC cell; skips GIFs newer than their policy."""
     jobs = []
     for run in sorted(runs.glob("*_*_*/seed1")):
         task, terrain, controller = run.parent.name.split("_", 2)

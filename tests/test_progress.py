@@ -82,3 +82,38 @@ def test_each_planned_training_is_counted_in_the_state_its_files_show(tmp_path):
     assert "| velocity / flat / proposed | 1 (56.50; no torque 46.25) | 2 | — | — |" in md
     assert "| dash / flat / hybrid | — | — | 1 (iteration 895) | 2 |" in md
     assert "| velocity / flat / mpc (eval seeds) | 12345 (57.00); 12346 (58.00) | — | — | — |" in md
+
+
+def test_reproduce_at_paper_scale_runs_every_seed_ablation_and_mpc_eval_seed_each_cell_the_faster_way():
+    argvs = [" ".join(st.argv) for st in reproduce.stages("paper", reproduce.ROOT / "results")]
+    side = " ".join(reproduce.SIDE_BY_SIDE)
+
+    def one(*parts):
+        hits = [a for a in argvs if all(p in a for p in parts)]
+        assert len(hits) == 1, (parts, hits)
+        return hits[0]
+
+    flat = one("a1_softmix.train -m", "+experiment=table3", "terrain=flat", "seed=1,2,3", "scale=paper")
+    assert side not in flat  # flat: alone on both cores is the faster way
+    assert side in one("a1_softmix.train -m", "+experiment=table3", "terrain=uneven", "seed=1,2,3")
+    assert side in one("a1_softmix.train -m", "+experiment=table4", "seed=1,2,3")
+    one("a1_softmix.evaluate -m", "+experiment=table3", "seed=1,2,3")
+    one("a1_softmix.evaluate -m", "+experiment=table4", "seed=1,2,3")
+    one("a1_softmix.evaluate -m", "+experiment=mpc", "eval.seed=12345,12346,12347")
+    one("a1_softmix.evaluate -m", "+experiment=ablation", "seed=1,2,3")
+    one("a1_softmix.evaluate -m", "+task=dash", "ablation=no_torque", "seed=1,2,3")
+    assert one("experiments.report").endswith("--scale paper" + (f" --legacy {reproduce.LEGACY}" if reproduce.LEGACY.is_dir() else ""))
+    assert [a.split()[0] for a in argvs[-2:]] == ["collect", "gifs"]
+
+
+def test_a_command_line_terrain_replaces_the_sweep_files_terrain_axis():
+    """reproduce's flat and uneven Table III stages rely on Hydra's basic sweeper letting the
+    command line win over hydra.sweeper.params."""
+    from hydra._internal.core_plugins.basic_sweeper import BasicSweeper
+    from hydra.core.override_parser.overrides_parser import OverridesParser
+    file_axes = [f"{k}={','.join(sorted({c[i] for c in plan.sweep_cells('table3')}))}"
+                 for i, k in ((1, "terrain"), (2, "controller"))]
+    jobs = BasicSweeper.split_arguments(OverridesParser.create().parse_overrides(
+        [*file_axes, "terrain=flat", "seed=1,2"]), None)[0]
+    assert sorted(tuple(sorted(j)) for j in jobs) == sorted(
+        tuple(sorted([f"controller={c}", "terrain=flat", f"seed={s}"])) for c in ("hybrid", "proposed") for s in (1, 2))

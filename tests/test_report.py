@@ -373,3 +373,33 @@ def test_the_tables_figure_is_skipped_without_evaluations(tmp_path):
     from experiments.report import figures as F
     assert F.plot_tables(pd.DataFrame(), pd.DataFrame(), pd.DataFrame(), tmp_path / "t.png") is False
     assert not (tmp_path / "t.png").exists()
+
+
+def test_machine_time_counts_a_one_worker_run_half_and_commits_cover_every_session():
+    from experiments.report.readme import machine_hours, run_commits
+    s = pd.DataFrame([
+        {"wall_s_total": 7200.0, "speed": {"num_workers": 1}, "commit": "c3", "commits_all_sessions": ["c1", "c2", "c3"]},
+        {"wall_s_total": 3600.0, "speed": {"num_workers": 2}, "commit": "c4"},   # predates commits_all_sessions
+    ])
+    assert machine_hours(s) == pytest.approx(7200 / 2 / 3600 + 1.0)  # 2 h beside another run + 1 h alone
+    assert run_commits(s, pd.DataFrame({"commit": ["e1", "c1"]})) == ["c1", "c2", "c3", "c4", "e1"]
+
+
+def test_the_readme_links_each_seed_1_policy_and_gif_and_says_when_joints_sit_at_their_clamp(runs, tmp_path):
+    out = tmp_path / "results"
+    (out / "gifs").mkdir(parents=True)
+    (out / "gifs" / "velocity_flat_proposed.gif").write_bytes(b"GIF89a")
+    (out / "runs" / "velocity_flat_proposed" / "seed1").mkdir(parents=True)
+    (out / "runs" / "velocity_flat_proposed" / "seed1" / "policy.pt").write_bytes(b"x")
+    (out / "runs" / "dash_flat_proposed" / "seed1").mkdir(parents=True)
+    (out / "runs" / "dash_flat_proposed" / "seed1" / "policy.pt").write_bytes(b"x")
+    readme = (R.build(runs, out), (out / "README.md").read_text())[1]
+    media = readme.split("## Policies and GIFs")[1].split("## ")[0]
+    assert ("| velocity / flat / proposed | [policy.pt](runs/velocity_flat_proposed/seed1/policy.pt) |"
+            " ![velocity_flat_proposed](gifs/velocity_flat_proposed.gif) |") in media
+    assert "| dash / flat / proposed | [policy.pt](runs/dash_flat_proposed/seed1/policy.pt) | — |" in media
+    assert "at its limit" not in readme  # the fixture's evaluations have no joint-speed figures
+    from experiments.report.readme import sanity_markdown
+    m = pd.DataFrame({"task": "dash", "terrain": "flat", "controller": "proposed", "seed": [1, 2], "tag": "none",
+                      "has_sanity": True, "sanity_broken": [[], []], "joint_speed_ratio_p99": [1.0, 0.7]})
+    assert "In 1 of 2 evaluations with the figure the fastest joint's p99 speed is at its limit" in sanity_markdown(m)

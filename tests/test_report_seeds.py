@@ -131,6 +131,39 @@ def test_a_margin_claim_is_supported_past_its_margin_and_refuted_only_past_no_ef
     assert S.interval_verdict(S.Interval(3, 0.05, 0.02), 0.1, -1, 0.2) == "supported"
 
 
+def test_identical_seeds_give_no_interval_rather_than_a_decisive_zero_width_one():
+    # two seeds of 0.4 each: s = 0, so the t interval [0.4, 0.4] would "exclude" 0.1 however few seeds
+    cmp = C.compare_to([0.4, 0.4], "dash flat", 0.1, +1)
+    assert (cmp.outcome, cmp.one_seed, cmp.point) == ("unclear", True, "supported")
+    assert cmp.text == "dash flat above 0.1: 2 seeds without spread, no interval"
+    g = C.compare_groups([2.0, 2.0], [1.0, 1.0], "a − b")
+    assert g.outcome == "unclear" and g.text == "a − b +1.000 (2 vs 2 seeds without spread: no interval)"
+    assert C.compare_groups([2.0], [1.0, 1.5], "a − b").text == "a − b +0.750 (1 vs 2 seeds: no interval)"
+
+
+def test_a_margin_claim_short_of_its_margin_still_points_the_papers_way():
+    # one seed at ratio 1.03: contact above flight, short of 1.05: unclear, and the means agree
+    cmp = C.compare_to([1.03], "ratio", 1.05, +1, no_effect=1.0)
+    assert (cmp.outcome, cmp.point) == ("unclear", "supported")
+    assert C.compare_to([0.98], "ratio", 1.05, +1, no_effect=1.0).point == "not supported"
+    assert C.compare_to([1.03], "ratio", 1.05, +1).point == "not supported"  # no margin: read at the threshold
+
+
+def test_claims_resting_on_a_policy_that_breaks_a_bound_carry_its_mark(tmp_path):
+    root = tmp_path / "runs"
+    _eval(root, "dash_flat_proposed", 1, "none", mean_w_torque=0.4, **_sane(5.8, sanity_violations=["real_speed_m_s"]))
+    _eval(root, "velocity_flat_proposed", 1, "none", mean_w_torque=0.05, **_sane(0.5))
+    _, text = C.claim_w_tau(pd.DataFrame(), R.load_metrics(root))
+    assert "velocity flat 0.050, velocity uneven n/a, dash flat 0.400†" in text
+    steps = 40
+    tr = pd.DataFrame({"robot": 0, "step": range(steps), "w_torque": 0.5,
+                       **{f"contact_{leg}": [i % 2 == 0 for i in range(steps)] for leg in R.LEGS}})
+    _, marked, _ = C.claim_contact(tr, "†")
+    _, plain, _ = C.claim_contact(tr)
+    assert marked.endswith("(† these traces are of a dash policy that breaks a physics sanity bound: see the tables)")
+    assert "†" not in plain
+
+
 def test_a_claim_is_not_supported_if_any_comparison_is_and_unclear_beats_supported():
     ok, bad, unsure = (C.Comparison("supported", False, "", "supported"),
                        C.Comparison("not supported", False, "", "not supported"),

@@ -9,10 +9,12 @@ or ``no_torque`` (torque path removed), then any command and non-default eval se
 The MPC has eval directories only; its seeds are its evaluation seeds.
 
 Outputs in --out: table3.csv/.md, table3_seeds.csv, table4.csv/.md, table4_seeds.csv, table_extra.csv/.md
-(cells beyond the paper's tables, as the joint-PD baseline, when run),
+(cells beyond the paper's tables, as the joint-PD baseline, when run), fig_tables.png,
 fig3_w_pos.png, fig4_w_tau.png, fig5_dash_torque_weight_contacts.png,
-fig6_no_torque_ablation.png and README.md. Missing runs are "not run" in the tables; a figure
-without data is skipped (and said so). Every number in README.md is read from the run files.
+fig6_no_torque_ablation.png, fig_action_std.png, runs.md (every run and evaluation with its
+commit) and README.md. Missing runs are "not run" in the tables; a figure without data is
+skipped (and said so). Every number in README.md is read from the run files; its status notes
+are the first section of the hand-written STATUS.md beside it.
 
 Where things are:
     runs.py     loading the run files (the only module that reads them), seeds of a cell

@@ -11,9 +11,10 @@ from experiments.plan import SEEDS
 
 from . import claims as C
 from . import figures as F
+from . import marks
 from .progress import progress, progress_markdown
 from .readme import write_readme, write_runs_md
-from .runs import load_all_traces, load_metrics, load_summaries, load_traces, load_training, load_weights
+from .runs import load_all_traces, load_metrics, load_summaries, load_traces, load_training, load_weights, seed_table
 from .tables import (extra_markdown, make_extra_table, make_table3, make_table4, seeds3, seeds4, table3_markdown,
                      table4_markdown, write_table)
 from .weights import final_weights
@@ -58,7 +59,7 @@ def build(runs_root: Path, out: Path, legacy_root: Path | None = None, scale: st
         figures[name] = (ok, caption if ok else missing)
         print(f"{'wrote' if ok else 'skipped'} {out / name}" + ("" if ok else f": {missing}"))
 
-    v4, txt4, stats4 = C.claim_contact(tr_all)
+    v4, txt4, stats4 = C.claim_contact(tr_all, marks.mark(seed_table(metrics, "dash", "flat", "proposed")))
     claims = [
         (1, C.CLAIM_TITLES[0], *C.claim_mpc_best(metrics)),
         (2, C.CLAIM_TITLES[1], *C.claim_proposed_beats_hybrid(metrics)),

@@ -69,6 +69,19 @@ def _point(diff: float, direction: int, null: float) -> str:
     return "supported" if direction * (diff - null) > 0 else "not supported"
 
 
+def _spread(iv: Interval) -> bool:
+    """An interval that can decide: two or more seeds a side and some spread between them (identical
+    seeds give a zero-width t interval, which says nothing about the spread of a new seed)."""
+    return iv.has_interval and iv.half > 0
+
+
+def _no_spread(n_a: int, n_b: int | None = None) -> str:
+    if n_b is None:
+        return "one seed, no interval" if n_a < 2 else f"{n_a} seeds without spread, no interval"
+    return ("one seed each" if n_a == n_b == 1 else f"{n_a} vs {n_b} seeds") + (
+        ": no interval" if min(n_a, n_b) < 2 else " without spread: no interval")
+
+
 def _iv_text(iv: Interval, kind: str) -> str:
     return f"95% {kind} interval [{iv.lo:+.3f}, {iv.hi:+.3f}]"
 
@@ -80,29 +93,31 @@ def compare_groups(a, b, name: str, direction: int = +1, null: float = 0.0) -> C
     if not len(a) or not len(b):
         return None
     iv = welch_interval(a, b)
-    if iv.has_interval:
+    if _spread(iv):
         out = interval_verdict(iv, null, direction)
         return Comparison(out, False, f"{name} {iv.mean:+.3f}, {_iv_text(iv, 'Welch')} ({out})",
                           _point(iv.mean, direction, null))
-    seeds = "one seed each" if len(a) == len(b) == 1 else f"{len(a)} vs {len(b)} seeds"
-    return _no_interval(_point(iv.mean, direction, null), f"{name} {iv.mean:+.3f} ({seeds}: no interval)")
+    return _no_interval(_point(iv.mean, direction, null), f"{name} {iv.mean:+.3f} ({_no_spread(len(a), len(b))})")
 
 
 def compare_to(values, name: str, threshold: float, direction: int,
                no_effect: float | None = None) -> Comparison | None:
     """mean(values) against a threshold (one-sample t); direction +1: the paper says above.
 
-    no_effect: where a threshold with a margin is refuted (claim 4's ratio: 1.0); default the threshold."""
+    no_effect: where a threshold with a margin is refuted (claim 4's ratio: 1.0); default the threshold.
+    Which way the means point is read against no effect: a ratio of 1.03 points the paper's way
+    without reaching its margin."""
     iv = t_interval(values)
     if not iv.n:
         return None
     rel = "above" if direction > 0 else "below"
-    if iv.has_interval:
+    way = _point(iv.mean, direction, threshold if no_effect is None else no_effect)
+    if _spread(iv):
         out = interval_verdict(iv, threshold, direction, no_effect)
         refuted = "" if no_effect is None else f", refuted {'below' if direction > 0 else 'above'} {no_effect:g}"
         return Comparison(out, False, f"{name} {rel} {threshold:g}{refuted}: 95% t interval "
-                                      f"[{iv.lo:.3f}, {iv.hi:.3f}] ({out})", _point(iv.mean, direction, threshold))
-    return _no_interval(_point(iv.mean, direction, threshold), f"{name} {rel} {threshold:g}: one seed, no interval")
+                                      f"[{iv.lo:.3f}, {iv.hi:.3f}] ({out})", way)
+    return _no_interval(way, f"{name} {rel} {threshold:g}: {_no_spread(iv.n)}")
 
 
 def compare_paired(a: dict, b: dict, name: str, direction: int = +1) -> Comparison | None:
@@ -110,11 +125,11 @@ def compare_paired(a: dict, b: dict, name: str, direction: int = +1) -> Comparis
     if not common:
         return None
     iv = paired_interval(a, b)
-    if iv.has_interval:
+    if _spread(iv):
         out = interval_verdict(iv, 0.0, direction)
         return Comparison(out, False, f"{name} {iv.mean:+.3f}, {_iv_text(iv, 'paired t')} over seeds "
                                       f"{', '.join(map(str, common))} ({out})", _point(iv.mean, direction, 0.0))
-    return _no_interval(_point(iv.mean, direction, 0.0), f"{name} {iv.mean:+.3f} (one seed: no interval)")
+    return _no_interval(_point(iv.mean, direction, 0.0), f"{name} {iv.mean:+.3f} ({_no_spread(len(common))})")
 
 
 def verdict(comps: list[Comparison | None], expected: int) -> str:
@@ -204,18 +219,20 @@ def claim_w_tau(fw: pd.DataFrame, metrics: pd.DataFrame) -> tuple[str, str]:
     vel = {t: _final_w(fw, "velocity", t) for t in TERRAINS}
     dash = _final_w(fw, "dash", "flat")
 
-    def q(v: pd.Series) -> str:
+    def q(v: pd.Series, task: str, terrain: str) -> str:
+        """The weight over seeds, '†' where the cell's policy breaks a sanity bound in evaluation."""
         iv = t_interval(v)
-        return fmt_ci(iv.mean, iv.half) if iv.n else "n/a"
+        return fmt_ci(iv.mean, iv.half) + marks.mark(seed_table(metrics, task, terrain, "proposed")) if iv.n else "n/a"
 
-    ev = {k: q(_seeds(metrics, *k, "proposed", "mean_w_torque")[0])
+    ev = {k: q(_seeds(metrics, *k, "proposed", "mean_w_torque")[0], *k)
           for k in [("velocity", "flat"), ("velocity", "uneven"), ("dash", "flat")]}
     # Each half is checked where measured: a velocity run far from 0 refutes the claim
     # whether or not the dash run exists yet.
     comps = [compare_to(v, f"velocity {t}", W_TAU_ABOUT_ZERO, -1) for t, v in vel.items()]
     comps.append(compare_to(dash, "dash flat", W_TAU_NONTRIVIAL, +1))
     comps += [compare_groups(dash, v, f"dash − velocity {t}") for t, v in vel.items() if len(v)]
-    text = (", ".join(f"velocity {t} {q(v)}" for t, v in vel.items()) + f", dash flat {q(dash)}"
+    text = (", ".join(f"velocity {t} {q(v, 'velocity', t)}" for t, v in vel.items())
+            + f", dash flat {q(dash, 'dash', 'flat')}"
             + " (training, last 10% of weights.csv); in evaluation: "
             + ", ".join(f"{a} {b} {v}" for (a, b), v in ev.items())
             + f". Criterion: velocity <= {W_TAU_ABOUT_ZERO}, dash >= {W_TAU_NONTRIVIAL} and above the velocity ones"
@@ -223,10 +240,11 @@ def claim_w_tau(fw: pd.DataFrame, metrics: pd.DataFrame) -> tuple[str, str]:
     return verdict(comps, 2 * len(TERRAINS) + 1), text
 
 
-def claim_contact(traces) -> tuple[str, str, dict | None]:
+def claim_contact(traces, mark: str = "") -> tuple[str, str, dict | None]:
     """(4) the torque weight is higher while a foot is in contact than in flight.
 
-    traces: one traces.csv (DataFrame, one seed) or {seed: DataFrame} of dash/flat/proposed eval/none."""
+    traces: one traces.csv (DataFrame, one seed) or {seed: DataFrame} of dash/flat/proposed eval/none.
+    mark: that cell's sanity mark ('†' where its policy breaks a bound), said in the text."""
     if isinstance(traces, pd.DataFrame) or traces is None:
         traces = {} if traces is None or traces.empty else {0: traces}
     traces = {s: t for s, t in traces.items() if t is not None and not t.empty and "w_torque" in t}
@@ -250,6 +268,8 @@ def claim_contact(traces) -> tuple[str, str, dict | None]:
     else:
         text = ("contact / flight ratio of mean w_tau per seed: "
                 + ", ".join(f"seed {k} {fmt(v['ratio'])}" for k, v in per_seed.items()))
+    if mark:
+        text += f" ({mark} these traces are of a dash policy that breaks a physics sanity bound: see the tables)"
     if not all(np.isfinite(v["mean_contact"]) and np.isfinite(v["mean_flight"]) for v in per_seed.values()):
         return "not measured", text, s
     higher = sum(v["robots_contact_higher"] for v in per_seed.values())

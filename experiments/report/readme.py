@@ -4,7 +4,6 @@ commit (the provenance the page rests on)."""
 
 from __future__ import annotations
 
-import os
 from pathlib import Path
 
 import pandas as pd
@@ -120,7 +119,14 @@ def sanity_markdown(metrics: pd.DataFrame) -> str:
             + (f"; {old} predate them (— in the tables, not marked)" if old else "") + ". ")
     head += (f"{len(lines)} break a bound ({marks.MARK} in the tables and claims):" if lines
              else "None of those breaks a bound.")
-    return head + "\n" + ("\n" + "\n".join(lines) + "\n" if lines else "")
+    ratio = pd.to_numeric(metrics.get("joint_speed_ratio_p99", pd.Series(dtype=float)), errors="coerce").dropna()
+    at_clamp = int((ratio >= 0.99).sum())
+    tail = ("" if not at_clamp else
+            f"\nIn {at_clamp} of {len(ratio)} evaluations with the figure the fastest joint's p99 speed is at its"
+            " limit (joint_speed_ratio_p99 >= 0.99): PyBullet clamps every joint at the actuator's smallest speed"
+            " limit, so under that actuator the joint-speed bound cannot break; it says the policies use the"
+            " motors' full speed, and guards actuator models whose clamp lies above the A1's 21 rad/s.\n")
+    return head + "\n" + ("\n" + "\n".join(lines) + "\n" if lines else "") + tail
 
 
 def _status_notes(out: Path) -> list[str]:
@@ -138,6 +144,43 @@ def _status_notes(out: Path) -> list[str]:
         current.append(line)
     return ["\n".join(current).rstrip(), "",
             "History of earlier runs and the provenance of every file: [STATUS.md](STATUS.md).", ""]
+
+
+def run_commits(summaries: pd.DataFrame, metrics: pd.DataFrame) -> list[str]:
+    """Every commit a number rests on: each session of every training (commits_all_sessions,
+    or the last session's commit where a summary.json predates it) and every evaluation."""
+    out = set()
+    for r in summaries.to_dict("records") if not summaries.empty else []:
+        sessions = r.get("commits_all_sessions")
+        out.update(str(c) for c in (sessions if isinstance(sessions, list) and sessions else [r.get("commit")]) if c)
+    out.update(str(c) for c in metrics.get("commit", pd.Series(dtype=str)).dropna())
+    return sorted(out)
+
+
+def machine_hours(summaries: pd.DataFrame) -> float:
+    """Hours the machine spent on the trainings: a run trained with one worker shared the two
+    cores with another training (as make reproduce runs them), so it counts half."""
+    workers = [((r.get("speed") or {}) if isinstance(r.get("speed"), dict) else {}).get("num_workers")
+               for r in summaries.to_dict("records")]
+    share = pd.Series([0.5 if w == 1 else 1.0 for w in workers], index=summaries.index)
+    return float((wall_s(summaries) * share).sum() / 3600)
+
+
+def _media(out: Path) -> list[str]:
+    """The GIFs and exported seed-1 policies beside the page (what make reproduce's last stages write)."""
+    gifs = sorted((out / "gifs").glob("*.gif")) if (out / "gifs").is_dir() else []
+    policies = sorted((out / "runs").glob("*/seed1/policy.pt")) if (out / "runs").is_dir() else []
+    if not gifs and not policies:
+        return []
+    lines = ["## Policies and GIFs", "",
+             "Each seed-1 policy as exported at the end of its training (`policy.pt`: rsl-rl's TorchScript"
+             " export of the actor; `python -m a1_softmix.evaluate checkpoint=<its path>` replays it), and a GIF"
+             " of it (`python -m experiments.render`, 4 s at paper scale, seed 0):", ""]
+    names = sorted({p.stem for p in gifs} | {p.parent.parent.name for p in policies})
+    rows = [[n.replace("_", " / ", 2),
+             f"[policy.pt](runs/{n}/seed1/policy.pt)" if (out / "runs" / n / "seed1" / "policy.pt").exists() else "—",
+             f"![{n}](gifs/{n}.gif)" if (out / "gifs" / f"{n}.gif").exists() else "—"] for n in names]
+    return lines + [md_table(["run", "exported policy", "GIF"], rows)]
 
 
 def _short(commit: str) -> str:
@@ -168,27 +211,31 @@ def write_readme(out: Path, runs_root: Path, summaries, metrics, t3, t4, figures
     scales = sorted({str(s) for s in summaries.get("scale", pd.Series(dtype=str)).dropna()})
     seeds = sorted({int(s) for s in pd.concat([summaries.get("seed", pd.Series(dtype=int)),
                                                 metrics.get("seed", pd.Series(dtype=int))]).dropna()})
-    commits = sorted({str(c) for c in pd.concat([summaries.get("commit", pd.Series(dtype=str)),
-                                                  metrics.get("commit", pd.Series(dtype=str))]).dropna()})
+    commits = run_commits(summaries, metrics)
     run_cpus = sorted({int(c) for c in summaries.get("cpu_count", pd.Series(dtype=float)).dropna()})
     wall = wall_s(summaries).dropna()
     lines = [
         "# Results",
         "",
-        f"Made by `python -m experiments.report --runs {runs_root} --out {out}` from the run files only."
+        f"Made by `python -m experiments.report --runs {runs_root} --out {out}` from the run files only,"
+        " but for the status notes, which are the first section of the hand-written STATUS.md."
         " Every run and evaluation behind these numbers, with its commit: [runs.md](runs.md).",
         "",
         *_status_notes(out),
         *(["## Progress (from the run files)", "", progress_md] if progress_md else []),
         "## Setup",
         "",
-        f"- Scale(s): {', '.join(scales) or 'n/a'}; seeds: {', '.join(map(str, seeds)) or 'n/a'}.",
-        f"- Commits: {', '.join(_short(c) for c in commits) or 'n/a'}"
-        + (" (`-dirty`: uncommitted changes, saved in each run's git/)." if any("dirty" in c for c in commits) else "."),
-        f"- Machine: {os.cpu_count()} CPU cores (this report's machine)"
-        + (f"; the training runs recorded {', '.join(map(str, run_cpus))} cores" if run_cpus else "") + ".",
-        f"- Training wall time: {wall.sum() / 3600:.1f} h in all over {len(wall)} runs"
-        f" ({wall.min() / 60:.0f}-{wall.max() / 60:.0f} min each; summary.json, resumes included)."
+        f"- Scale(s): {', '.join(scales) or 'n/a'}; seeds run: {', '.join(map(str, seeds)) or 'n/a'}"
+        + (" (which cell has which: the progress table above)." if progress_md else "."),
+        f"- Commits (every training session and evaluation): {', '.join(_short(c) for c in commits) or 'n/a'}"
+        + (" (`-dirty`: trained with uncommitted changes, whose diff the run's git/ folder under runs/ keeps)."
+           if any("dirty" in c for c in commits) else "."),
+        f"- Machine: {', '.join(map(str, run_cpus))} CPU cores (summary.json `cpu_count` of the trainings)."
+        if run_cpus else "- Machine: n/a (no summary.json records it).",
+        f"- Training wall time: {wall.sum() / 3600:.1f} h summed over {len(wall)} runs"
+        f" ({wall.min() / 60:.0f}-{wall.max() / 60:.0f} min each; summary.json, resumes included);"
+        f" {machine_hours(summaries):.1f} h of the machine, counting a run trained with one worker beside"
+        " another training as half."
         if len(wall) else "- Training wall time: n/a (no summary.json).",
         "",
         "## Tables",
@@ -208,7 +255,7 @@ def write_readme(out: Path, runs_root: Path, summaries, metrics, t3, t4, figures
     ]
     for name, (ok, caption) in figures.items():
         lines.append(f"![{caption}]({name})\n" if ok else f"- {name}: not produced ({caption}).\n")
-    lines += ["Final training weights per run: [runs.md](runs.md).", "",
+    lines += ["Final training weights per run: [runs.md](runs.md).", "", *_media(out),
               "## The paper's claims", "", METHOD, ""]
     for num, title, verdict, text in claims:
         lines.append(f"{num}. **{title}: {verdict}.** {text}.")
