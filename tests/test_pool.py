@@ -180,6 +180,14 @@ def _running(procs: list[psutil.Process]) -> list[psutil.Process]:
     return out
 
 
+def _cmdline(proc) -> list[str] | None:
+    """A child's command line, None if it ended meanwhile (the trainer's short-lived `git` calls)."""
+    try:
+        return proc.cmdline()
+    except (psutil.NoSuchProcess, psutil.ZombieProcess):
+        return None
+
+
 def test_workers_of_a_sigkilled_trainer_exit_within_seconds(tmp_path):
     """SIGKILL runs no cleanup: the workers must notice by themselves (pipe EOF, PDEATHSIG)."""
     import subprocess
@@ -197,7 +205,7 @@ def test_workers_of_a_sigkilled_trainer_exit_within_seconds(tmp_path):
         while len(workers) < 2 and time.time() < deadline and p.poll() is None:
             time.sleep(0.2)
             # forked, so a worker's command line is the trainer's (the resource tracker's is not)
-            workers = [c for c in trainer.children() if c.cmdline() == trainer.cmdline()]
+            workers = [c for c in trainer.children() if _cmdline(c) == trainer.cmdline()]
         assert len(workers) == 2, "the trainer's workers did not start"
         time.sleep(1)  # into the rollouts
         left = trainer.children(recursive=True)  # the workers, the resource tracker, ...
