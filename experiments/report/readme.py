@@ -175,7 +175,8 @@ def _media(out: Path) -> list[str]:
     lines = ["## Policies and GIFs", "",
              "Each seed-1 policy as exported at the end of its training (`policy.pt`: rsl-rl's TorchScript"
              " export of the actor; `python -m a1_softmix.evaluate checkpoint=<its path>` replays it), and a GIF"
-             " of it (`python -m experiments.render`, 4 s at paper scale, seed 0):", ""]
+             " of it (`python -m experiments.render`, 4 s at paper scale, seed 0); the MPC has no policy to"
+             " export, only its GIF:", ""]
     names = sorted({p.stem for p in gifs} | {p.parent.parent.name for p in policies})
     rows = [[n.replace("_", " / ", 2),
              f"[policy.pt](runs/{n}/seed1/policy.pt)" if (out / "runs" / n / "seed1" / "policy.pt").exists() else "—",
