@@ -2,8 +2,8 @@
 
 Stages run one after another, each as its own process: the uneven and dash training sweeps
 two trainings at a time, one worker each (Hydra's joblib launcher, ``SIDE_BY_SIDE``), every
-other stage one job at a time on every core (the faster way for each: below). Every stage can be interrupted and started
-again: trainings resume from their last checkpoint and skip when finished; evaluations
+other stage one job at a time on every core (the faster way for each: below). Every stage can
+be interrupted and started again: trainings resume from their last checkpoint and skip when finished; evaluations
 skip when their metrics.json was made from the same config and policy file (its
 ``fingerprint``; code changes do not count, each metrics.json names its commit, and
 ``eval.redo=true`` runs them again). Paper scale writes results/;

@@ -14,24 +14,17 @@ import pandas as pd
 
 from experiments import plan
 
-from .runs import checkpoint_iteration
+from .runs import checkpoint_iteration, seed_values
 from .text import fmt, md_table, run_label
 
 STATES = ("evaluated", "trained", "training", "not started")
 
 
-def _return(metrics: pd.DataFrame, task: str, terrain: str, controller: str, protocol: str = "none",
-            **key) -> float | None:
-    """Mean return of one seed's evaluations under a protocol (key: seed=... or eval_seed=...)."""
-    if metrics.empty:
-        return None
-    m = metrics[(metrics.task == task) & (metrics.terrain == terrain) & (metrics.controller == controller)
-                & (metrics.protocol == protocol)]
-    (k, v), = key.items()
-    if k not in m:
-        return None
-    m = m[pd.to_numeric(m[k], errors="coerce") == v]
-    return float(m["mean_return"].mean()) if len(m) and "mean_return" in m else None
+def _return(metrics: pd.DataFrame, task: str, terrain: str, controller: str, seed: int,
+            protocol: str = "none") -> float | None:
+    """Mean return of one seed (the MPC's: eval seed) under a protocol; None where not evaluated."""
+    v = seed_values(metrics, task, terrain, controller, "mean_return", protocol).get(seed)
+    return None if v is None else float(v)
 
 
 def progress(metrics: pd.DataFrame, runs_root: Path, stash_root: Path | None, scale: str) -> pd.DataFrame:
@@ -42,7 +35,7 @@ def progress(metrics: pd.DataFrame, runs_root: Path, stash_root: Path | None, sc
     for task, terrain, controller, seed in plan.trainings(scale):
         name = f"{task}_{terrain}_{controller}"
         run = Path(runs_root) / name / f"seed{seed}"
-        ret = _return(metrics, task, terrain, controller, seed=seed)
+        ret = _return(metrics, task, terrain, controller, seed)
         it = None
         if ret is not None:
             state = "evaluated"
@@ -57,9 +50,9 @@ def progress(metrics: pd.DataFrame, runs_root: Path, stash_root: Path | None, sc
             state = "training" if it is not None else "not started"
         rows.append({"task": task, "terrain": terrain, "controller": controller, "seed": seed,
                      "seed_kind": "seed", "state": state, "iteration": it, "mean_return": ret,
-                     "no_torque_return": _return(metrics, task, terrain, controller, "no_torque", seed=seed)})
+                     "no_torque_return": _return(metrics, task, terrain, controller, seed, "no_torque")})
     for task, terrain, controller, seed in plan.mpc_evaluations(scale):
-        ret = _return(metrics, task, terrain, controller, eval_seed=seed)
+        ret = _return(metrics, task, terrain, controller, seed)
         rows.append({"task": task, "terrain": terrain, "controller": controller, "seed": seed,
                      "seed_kind": "eval seed", "state": "evaluated" if ret is not None else "not started",
                      "iteration": None, "mean_return": ret, "no_torque_return": None})

@@ -160,7 +160,7 @@ def run_commits(summaries: pd.DataFrame, metrics: pd.DataFrame) -> list[str]:
 def machine_hours(summaries: pd.DataFrame) -> float:
     """Hours the machine spent on the trainings: a run trained with one worker shared the two
     cores with another training (as make reproduce runs them), so it counts half."""
-    workers = [((r.get("speed") or {}) if isinstance(r.get("speed"), dict) else {}).get("num_workers")
+    workers = [r["speed"].get("num_workers") if isinstance(r.get("speed"), dict) else None
                for r in summaries.to_dict("records")]
     share = pd.Series([0.5 if w == 1 else 1.0 for w in workers], index=summaries.index)
     return float((wall_s(summaries) * share).sum() / 3600)

@@ -24,6 +24,7 @@ import pandas as pd
 import yaml
 
 from a1_softmix.config import controller_trainable
+from a1_softmix.runner import checkpoints
 from a1_softmix.sanity import BOUNDS, violations
 
 TASKS = ("velocity", "dash")
@@ -97,14 +98,10 @@ def sanity_of(m: dict) -> tuple[bool, list[str]]:
     return True, [str(b) for b in broken]
 
 
-CHECKPOINT = re.compile(r"^model_(\d+)\.pt$")
-
-
 def checkpoint_iteration(run: Path) -> int | None:
     """The iteration of a run directory's latest rsl-rl checkpoint (model_<it>.pt); None if it has none."""
-    run = Path(run)
-    its = [int(m.group(1)) for p in (run.iterdir() if run.is_dir() else ()) if (m := CHECKPOINT.match(p.name))]
-    return max(its) if its else None
+    found = checkpoints(run)
+    return found[-1][0] if found else None
 
 
 def load_summaries(root: Path) -> pd.DataFrame:
