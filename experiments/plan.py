@@ -14,6 +14,7 @@ import yaml
 
 ROOT = Path(__file__).resolve().parent.parent
 EXPERIMENTS = ROOT / "conf" / "experiment"
+SCALES = ROOT / "conf" / "scale"
 
 # Training seeds of every Table III/IV cell, and the MPC's evaluation seeds (it has no
 # training seed; eval seed 12345 is the protocol's default). Smoke scale runs two of each,
@@ -60,3 +61,8 @@ def trainings(scale: str) -> list[tuple[str, str, str, int]]:
 def mpc_evaluations(scale: str) -> list[tuple[str, str, str, int]]:
     """(task, terrain, 'mpc', eval seed) of every MPC evaluation (conf/experiment/mpc.yaml's cells)."""
     return [(*c, s) for c in sweep_cells("mpc") for s in MPC_EVAL_SEEDS[scale]]
+
+
+def iterations(scale: str) -> int:
+    """PPO iterations of every training at this scale (conf/scale/<scale>.yaml's train.max_iterations)."""
+    return int(yaml.safe_load((SCALES / f"{scale}.yaml").read_text())["train"]["max_iterations"])

@@ -7,7 +7,9 @@ import json
 import pytest
 
 from experiments import plan, reproduce
-from experiments.report.progress import progress, progress_markdown
+import pandas as pd
+
+from experiments.report.progress import progress, progress_markdown, time_left
 from experiments.report.runs import load_metrics
 
 
@@ -82,6 +84,32 @@ def test_each_planned_training_is_counted_in_the_state_its_files_show(tmp_path):
     assert "| velocity / flat / proposed | 1 (56.50; no torque 46.25) | 2 | — | — |" in md
     assert "| dash / flat / hybrid | — | — | 1 (iteration 895) | 2 |" in md
     assert "| velocity / flat / mpc (eval seeds) | 12345 (57.00); 12346 (58.00) | — | — | — |" in md
+
+
+def test_time_left_prices_each_missing_iteration_at_its_terrains_pace_and_halves_one_worker_runs():
+    assert plan.iterations("smoke") == 4  # conf/scale/smoke.yaml
+    summaries = pd.DataFrame([
+        {"task": "velocity", "terrain": "flat", "iterations": 4, "wall_s_total": 3600.0,
+         "speed": {"num_workers": 2}},                                      # 900 s/it of the machine
+        {"task": "velocity", "terrain": "uneven", "iterations": 4, "wall_s_total": 4000.0,
+         "speed": {"num_workers": 1}},                                      # beside another: 500 s/it
+    ])
+    row = lambda t, tr, c, seed, state, it=None: {"task": t, "terrain": tr, "controller": c, "seed": seed,
+                                                  "seed_kind": "seed", "state": state, "iteration": it,
+                                                  "mean_return": 1.0 if state == "evaluated" else None,
+                                                  "no_torque_return": None}
+    prog = pd.DataFrame([
+        row("velocity", "flat", "proposed", 1, "evaluated"),
+        row("velocity", "flat", "hybrid", 1, "trained"),
+        row("velocity", "flat", "hybrid", 2, "training", 1),     # model_1.pt: 2 iterations left, 900 s each
+        row("velocity", "uneven", "hybrid", 1, "not started"),   # 4 × 500
+        row("dash", "flat", "proposed", 1, "not started"),       # no dash run finished: 4 × median(900, 500)
+        {**row("velocity", "flat", "mpc", 12345, "not started"), "seed_kind": "eval seed"},
+    ])
+    n, hours = time_left(prog, summaries, "smoke")
+    assert n == 10 and hours == pytest.approx((2 * 900 + 4 * 500 + 4 * 700) / 3600)
+    assert time_left(prog, pd.DataFrame(), "smoke") == (10, None)
+    assert "Left to train: 10 iterations, about 1.8 h of the machine" in progress_markdown(prog, "smoke", summaries)
 
 
 def test_reproduce_at_paper_scale_runs_every_seed_ablation_and_mpc_eval_seed_each_cell_the_faster_way():

@@ -363,7 +363,7 @@ def test_disagreements_list_the_ratios_and_the_claims_whose_means_point_elsewher
 
 
 def test_training_wall_time_falls_back_to_the_one_session_of_an_old_summary():
-    from experiments.report.readme import wall_s
+    from experiments.report.runs import wall_s
     s = pd.DataFrame({"wall_s_total": [3600.0, float("nan")], "wall_s_this_session": [1800.0, 1200.0]})
     assert wall_s(s).tolist() == [3600.0, 1200.0]
     assert wall_s(pd.DataFrame({"wall_s_this_session": [5.0]})).tolist() == [5.0]

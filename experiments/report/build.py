@@ -69,7 +69,7 @@ def build(runs_root: Path, out: Path, legacy_root: Path | None = None, scale: st
     ]
     write_runs_md(out, runs_root, summaries, metrics, fw)
     prog = progress(metrics, runs_root, out / "in_progress", scale)
-    write_readme(out, runs_root, summaries, metrics, t3, t4, figures, claims, extra, progress_markdown(prog, scale))
+    write_readme(out, runs_root, summaries, metrics, t3, t4, figures, claims, extra, progress_markdown(prog, scale, summaries))
     print(f"wrote {out / 'table3.csv'}, {out / 'table4.csv'}, {out / 'README.md'}, {out / 'runs.md'}")
     for num, title, verdict, _ in claims:
         print(f"claim ({num}) {title}: {verdict}")

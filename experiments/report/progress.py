@@ -14,7 +14,7 @@ import pandas as pd
 
 from experiments import plan
 
-from .runs import checkpoint_iteration, seed_values
+from .runs import checkpoint_iteration, machine_wall_s, seed_values
 from .text import fmt, md_table, run_label
 
 STATES = ("evaluated", "trained", "training", "not started")
@@ -59,6 +59,28 @@ def progress(metrics: pd.DataFrame, runs_root: Path, stash_root: Path | None, sc
     return pd.DataFrame(rows)
 
 
+def time_left(prog: pd.DataFrame, summaries: pd.DataFrame, scale: str) -> tuple[int, float | None]:
+    """(PPO iterations left, machine hours they take) over the planned trainings not yet trained.
+
+    The pace of each is the median machine seconds per iteration (runs.machine_wall_s over its
+    iterations, resumes included) of the finished trainings on its task and terrain, else of
+    all finished trainings; hours are None where none has finished."""
+    total = plan.iterations(scale)
+    todo = prog[(prog.seed_kind == "seed") & prog.state.isin(["training", "not started"])]
+    # checkpoint model_<i>.pt holds iterations 0..i, so a resume starts at i + 1
+    left = {(r.task, r.terrain, r.controller, r.seed): total - (0 if pd.isna(r.iteration) else int(r.iteration) + 1)
+            for r in todo.itertuples()}
+    n = int(sum(left.values()))
+    if summaries is None or summaries.empty or n == 0:
+        return n, (0.0 if n == 0 else None)
+    pace = (machine_wall_s(summaries) / pd.to_numeric(summaries["iterations"], errors="coerce")).dropna()
+    if pace.empty:
+        return n, None
+    by_cell = pace.groupby([summaries.loc[pace.index, "task"], summaries.loc[pace.index, "terrain"]]).median()
+    s_per_it = {k: float(by_cell.get((k[0], k[1]), pace.median())) for k in left}
+    return n, sum(left[k] * s_per_it[k] for k in left) / 3600
+
+
 def _entry(r) -> str:
     if r.state == "evaluated":
         abl = f"; no torque {fmt(r.no_torque_return, 2)}" if pd.notna(r.no_torque_return) else ""
@@ -68,8 +90,9 @@ def _entry(r) -> str:
     return str(r.seed)
 
 
-def progress_markdown(prog: pd.DataFrame, scale: str) -> str:
-    """The README's progress section: a count line and one row per cell, seeds by state."""
+def progress_markdown(prog: pd.DataFrame, scale: str, summaries: pd.DataFrame | None = None) -> str:
+    """The README's progress section: a count line, what is left (time_left, given the
+    summaries) and one row per cell, seeds by state."""
     tr = prog[prog.seed_kind == "seed"]
     mpc = prog[prog.seed_kind == "eval seed"]
     n = tr.state.value_counts()
@@ -79,6 +102,12 @@ def progress_markdown(prog: pd.DataFrame, scale: str) -> str:
             f" {n.get('not started', 0)} not started. The MPC, which has no training:"
             f" {int((mpc.state == 'evaluated').sum())} of {len(mpc)} evaluation seeds."
             " Returns: the plain protocol, and where run the no-torque ablation (64 robots × 20 s at paper scale).")
+    if summaries is not None:
+        n_left, hours = time_left(prog, summaries, scale)
+        head += (f" Left to train: {n_left} iterations" + ("." if hours is None else
+                 f", about {hours:.1f} h of the machine at the pace of the finished trainings on each task and"
+                 " terrain (median summary.json wall time per iteration, resumes included; a one-worker run"
+                 " beside another counts half)."))
     rows = []
     for (task, terrain, controller), g in prog.groupby(["task", "terrain", "controller"], sort=False):
         kind = g.seed_kind.iloc[0]

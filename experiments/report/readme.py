@@ -9,6 +9,7 @@ from pathlib import Path
 import pandas as pd
 
 from . import marks
+from .runs import machine_wall_s, wall_s
 from .claims import METHOD
 from .tables import T3_RATIOS, T4_RATIOS, extra_markdown, table3_markdown, table4_markdown
 from .text import MISSING, fmt, md_table, run_label
@@ -24,14 +25,6 @@ def _sanity_cell(r: dict) -> str:
         return "ok"
     return marks.MARK + " " + ", ".join(
         f"{k} {fmt(r.get(k, float('nan')))} > {marks.BOUNDS[k]:g}" if k in marks.BOUNDS else k for k in broken)
-
-
-def wall_s(summaries: pd.DataFrame) -> pd.Series:
-    """Each run's training wall time [s]: every session (wall_s_total), or for a run whose
-    summary.json predates that key, its one session."""
-    def col(k: str) -> pd.Series:
-        return pd.to_numeric(summaries.get(k, pd.Series(index=summaries.index, dtype=float)), errors="coerce")
-    return col("wall_s_total").combine_first(col("wall_s_this_session"))
 
 
 def runs_markdown(summaries: pd.DataFrame, metrics: pd.DataFrame) -> str:
@@ -158,12 +151,8 @@ def run_commits(summaries: pd.DataFrame, metrics: pd.DataFrame) -> list[str]:
 
 
 def machine_hours(summaries: pd.DataFrame) -> float:
-    """Hours the machine spent on the trainings: a run trained with one worker shared the two
-    cores with another training (as make reproduce runs them), so it counts half."""
-    workers = [r["speed"].get("num_workers") if isinstance(r.get("speed"), dict) else None
-               for r in summaries.to_dict("records")]
-    share = pd.Series([0.5 if w == 1 else 1.0 for w in workers], index=summaries.index)
-    return float((wall_s(summaries) * share).sum() / 3600)
+    """Hours the machine spent on the trainings (runs.machine_wall_s summed)."""
+    return float(machine_wall_s(summaries).sum() / 3600)
 
 
 def _media(out: Path) -> list[str]:

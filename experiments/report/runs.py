@@ -115,6 +115,23 @@ def load_summaries(root: Path) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
+def wall_s(summaries: pd.DataFrame) -> pd.Series:
+    """Each run's training wall time [s]: every session (wall_s_total), or for a run whose
+    summary.json predates that key, its one session."""
+    def col(k: str) -> pd.Series:
+        return pd.to_numeric(summaries.get(k, pd.Series(index=summaries.index, dtype=float)), errors="coerce")
+    return col("wall_s_total").combine_first(col("wall_s_this_session"))
+
+
+def machine_wall_s(summaries: pd.DataFrame) -> pd.Series:
+    """Each run's share of the machine's time [s]: its wall time, halved for a run trained with
+    one worker, which shared the two cores with another training (as make reproduce runs them)."""
+    workers = [r["speed"].get("num_workers") if isinstance(r.get("speed"), dict) else None
+               for r in summaries.to_dict("records")]
+    share = pd.Series([0.5 if w == 1 else 1.0 for w in workers], index=summaries.index, dtype=float)
+    return wall_s(summaries) * share
+
+
 def setup_label(summary: dict | None, config: dict | None = None) -> str:
     """'isaacgymenvs, a1_motor' from a summary.json, or for a run still training (no summary)
     from its Hydra config; runs from before recipes and actuator models were recorded trained
