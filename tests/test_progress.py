@@ -109,7 +109,9 @@ def test_time_left_prices_each_missing_iteration_at_its_terrains_pace_and_halves
     n, hours = time_left(prog, summaries, "smoke")
     assert n == 10 and hours == pytest.approx((2 * 900 + 4 * 500 + 4 * 700) / 3600)
     assert time_left(prog, pd.DataFrame(), "smoke") == (10, None)
-    assert "Left to train: 10 iterations, about 1.8 h of the machine" in progress_markdown(prog, "smoke", summaries)
+    md = progress_markdown(prog, "smoke", summaries)
+    assert "Left to train: 10 iterations, about 1.8 h of the machine" in md
+    assert "with the 1.6 h the finished trainings took" in md and "take about 3 h of this machine." in md  # 1.0 + 0.56 h
 
 
 def test_reproduce_at_paper_scale_runs_every_seed_ablation_and_mpc_eval_seed_each_cell_the_faster_way():

@@ -107,7 +107,12 @@ def progress_markdown(prog: pd.DataFrame, scale: str, summaries: pd.DataFrame | 
         head += (f" Left to train: {n_left} iterations" + ("." if hours is None else
                  f", about {hours:.1f} h of the machine at the pace of the finished trainings on each task and"
                  " terrain (median summary.json wall time per iteration, resumes included; a one-worker run"
-                 " beside another counts half)."))
+                 " beside another counts half)"))
+        if hours is not None:
+            spent = float(machine_wall_s(summaries).sum() / 3600) if not summaries.empty else 0.0
+            head += (f"; with the {spent:.1f} h the finished trainings took, the trainings of `make reproduce`"
+                     f" at {scale} scale take about {spent + hours:.0f} h of this machine")
+        head += "."
     rows = []
     for (task, terrain, controller), g in prog.groupby(["task", "terrain", "controller"], sort=False):
         kind = g.seed_kind.iloc[0]
