@@ -144,20 +144,28 @@ def test_pushing_each_joint_the_way_it_turns_cannot_pass_the_joint_speed_limit(n
         assert fastest.max() > 2 * A1_JOINT_SPEED  # the old physics: far past any real motor
 
 
-def _real_speed(*overrides: str, seconds: float = 5.0) -> float:
-    """World-frame speed [m/s] of one robot under the fixture, from the start to its first
-    fall (or the end): a policy that falls at once has not run fast."""
+def _run(*overrides: str, seconds: float = 5.0) -> tuple[float, float, float]:
+    """One robot under the fixture until its first fall (or the end): world-frame speed [m/s]
+    over that episode, its length [s] and its fastest joint [rad/s]."""
     trace, valid = sanity_rollout(FIXTURE, *overrides, seconds=seconds)
-    xy = trace[valid[:, 0], 0][:, [COL["x"], COL["y"]]]  # the first episode, however short
-    return float(np.linalg.norm(xy[-1] - xy[0]) / (len(xy) * 0.02))
+    first = trace[valid[:, 0], 0]  # the first episode, however short
+    xy = first[:, [COL["x"], COL["y"]]]
+    duration = len(xy) * 0.02
+    return float(np.linalg.norm(xy[-1] - xy[0]) / duration), duration, float(first[:, COL["joint_speed"]].max())
 
 
-def test_the_old_10_m_s_dash_policy_cannot_run_faster_than_4_m_s_under_the_default_motors():
-    assert _real_speed() <= 4.0
+def test_the_old_10_m_s_dash_policy_falls_within_a_second_under_the_default_motors_its_joints_at_21_rad_s():
+    """The exploit needs joints far past 21 rad/s; under the A1 motor curve and PyBullet's clamp
+    it gets none and falls (0.38 s here) without covering ground fast."""
+    speed, duration, fastest = _run()
+    assert duration < 1.0 and speed <= 4.0, (duration, speed)
+    assert fastest <= 21.0 * 1.001, fastest
 
 
 def test_the_old_10_m_s_dash_policy_still_runs_away_under_the_physics_it_was_trained_on():
-    assert _real_speed(*OLD_PHYSICS) > 8.0  # the fixture is the exploit it stands for
+    speed, duration, fastest = _run(*OLD_PHYSICS)
+    assert duration == pytest.approx(5.0) and speed > 8.0  # the fixture is the exploit it stands for
+    assert fastest > 4 * 21.0, fastest                      # on joints no A1 motor turns
 
 
 def test_default_actuator_is_the_a1_motor_and_the_torque_action_spans_its_limits():

@@ -6,6 +6,7 @@ import json
 import math
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from tests.conftest import run_module
@@ -48,6 +49,8 @@ def test_train_writes_checkpoints_policy_weights_and_summary(trained):
     for k in ("s_per_it", "s_per_it_last100", "collect_s_per_it", "learn_s_per_it", "substeps_per_s"):
         assert math.isfinite(speed[k]) and speed[k] > 0, (k, speed)
     assert abs(speed["s_per_it"] - speed["collect_s_per_it"] - speed["learn_s_per_it"]) < 1e-3
+    # the per-iteration timers against the session's own wall clock (which adds start-up and saving)
+    assert 2 * speed["s_per_it"] <= summary["wall_s_this_session"], (speed, summary["wall_s_this_session"])
     rows = pd.read_csv(d / "training.csv")  # written per iteration, apart from the summary
     assert speed["collect_s_per_it"] == pytest.approx(rows.collect_s.mean(), rel=1e-3)
     assert speed["learn_s_per_it"] == pytest.approx(rows.learn_s.mean(), rel=1e-3)
@@ -146,6 +149,25 @@ def test_evaluate_writes_the_protocol_metrics(trained):
     assert m["fall_rate"] == pytest.approx(ep.fell.mean())
     # over every valid step: the robots' means weighted by their episode lengths
     assert m["mean_vx"] == pytest.approx((ep.mean_vx * ep.length_s).sum() / ep.length_s.sum(), rel=1e-4, abs=1e-6)
+
+
+def test_evaluating_a_standing_robot_scores_the_hand_computed_return_of_a_missed_command(tmp_path):
+    """Action 0 under joint-PD holds the middle of each joint's range: the robot stands. At the
+    command (0.5, 0, 0) it misses vx by 0.5 m/s and wz by nothing, so each second earns
+    2·exp(-0.5²/0.4) + 1·exp(0) (conf/task/velocity.yaml; the torque and z terms are ~1e-3)."""
+    torch = pytest.importorskip("torch")
+    zero = torch.nn.Linear(84, 12)
+    torch.nn.init.zeros_(zero.weight)
+    torch.nn.init.zeros_(zero.bias)
+    ckpt = tmp_path / "stand.pt"
+    torch.jit.script(zero).save(str(ckpt))
+    r = run_module("a1_softmix.evaluate", "+task=velocity", "controller=joint_pd", *SMOKE, f"checkpoint={ckpt}",
+                   "eval.command=[0.5,0.0,0.0]", "eval.episode_s=2.0", "eval.traces=false", cwd=tmp_path)
+    assert r.returncode == 0, r.stderr[-2000:]
+    m = json.loads(next(tmp_path.glob("runs/smoke/velocity_flat_joint_pd/seed1/eval/*/metrics.json")).read_text())
+    assert m["fall_rate"] == 0.0 and abs(m["mean_vx"]) < 0.05
+    assert m["vx_rmse"] == pytest.approx(0.5, abs=0.05)
+    assert m["mean_return"] == pytest.approx(2.0 * (2.0 * np.exp(-0.25 / 0.4) + 1.0), rel=0.05)  # 4.14
 
 
 def test_evaluate_skips_what_it_has_done_and_redoes_it_when_the_policy_file_changes(trained, tmp_path):

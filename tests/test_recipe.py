@@ -80,11 +80,14 @@ def test_each_recipe_composes_into_a_runner_that_trains_a_smoke_run(recipe, tmp_
         return losses
 
     runner.alg.update = spy
+    before = [p.detach().clone() for p in runner.alg.actor.parameters()]
     try:
         runner.learn_with_bar(2)
     finally:
         env.close()
     assert runner.recipe == recipe
+    moved = [not torch.equal(b, p) for b, p in zip(before, runner.alg.actor.parameters())]
+    assert all(moved), moved  # every actor tensor (the std too) took the PPO steps
     assert {"value", "surrogate", "entropy"} <= set(losses)
     assert ("bounds" in losses) == (recipe == "isaacgymenvs")  # logged as Loss/bounds
     assert all(torch.isfinite(torch.tensor(v)) for v in losses.values())

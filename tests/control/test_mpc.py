@@ -166,10 +166,11 @@ def test_failed_qp_takes_fallback_and_counts(case):
     tau = ctrl.output(state)
     assert ctrl.metrics()["mpc_qp_fallbacks"] == 1.0
     assert np.all(np.isfinite(ctrl.forces))
-    # Safe stance: the weight shared among the stance feet, no tangential force.
+    # Safe stance: the weight shared equally among the stance feet, no tangential force.
     contact = ctrl.loaded[0]
-    np.testing.assert_allclose(ctrl.forces[0, :, 2].sum(), ctrl.mass * robot.GRAVITY)
-    assert np.all(ctrl.forces[0, ~contact] == 0.0)
+    assert contact.all()  # _standing: every toe carries 30 N
+    np.testing.assert_allclose(ctrl.forces[0, :, :2], 0.0)
+    np.testing.assert_allclose(ctrl.forces[0, :, 2], ctrl.mass * robot.GRAVITY / 4)
     assert tau.shape == (1, 12)
 
 
@@ -235,11 +236,11 @@ def test_airborne_robot_applies_no_stance_torque_and_estimates_ground_on_touchdo
     ctrl.process(np.zeros((1, 0)), state)
     ctrl.output(state)
     assert not ctrl.loaded.any()  # no foot pushes before it touches
-    state.base_pos[:, 2] += 0.04  # now on ground 4 cm higher... the toes tell
+    before = ctrl.ground_pts[0, :, 2].copy()
+    state.base_pos[:, 2] += 0.04  # now on ground 4 cm higher, same pose... the toes tell
     state.foot_force[:, :, 2] = 30.0
     ctrl.output(state)
-    feet_z = ctrl._kinematics(state)["feet"][0, :, 2]
-    np.testing.assert_allclose(ctrl.ground_pts[0, :, 2], feet_z - robot.TOE_RADIUS)
+    np.testing.assert_allclose(ctrl.ground_pts[0, :, 2], before + 0.04, atol=1e-9)
     assert ctrl.loaded[0].all()  # landing: every foot is a stance foot
 
 
