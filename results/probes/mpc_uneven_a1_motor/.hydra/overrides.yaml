@@ -1,0 +1,4 @@
+- +task=velocity
+- terrain=uneven
+- controller=mpc
+- eval.num_workers=1

@@ -1,0 +1,10 @@
+- +task=velocity
+- terrain=uneven
+- controller=mpc
+- eval.num_workers=1
+- eval.num_envs=16
+- eval.episode_s=10
+- eval.seed=999
+- eval.command=[1.5,0.0,0.0]
+- eval.traces=false
+- controller.members.mpc.swing_time=0.16

@@ -1,0 +1,5 @@
+- +task=velocity
+- terrain=uneven
+- controller=mpc
+- actuator=urdf
+- eval.num_workers=1
