@@ -58,6 +58,32 @@ DEFAULTS = {"robots": 128, "steps": 60, "repeats": 3, "check_iterations": 50, "p
             "mpc_seconds": 2.0, "out": "results/bench.json"}
 
 
+def summarise_rounds(rounds: list[dict], ratios: dict) -> dict:
+    """Medians over repeated rounds: each rate's median, and each ratio (name: (numerator,
+    denominator)) as the median of its per-round ratios, with their [min, max] in ratio_spread."""
+    out: dict = {name: float(np.median([rd[name] for rd in rounds])) for name in rounds[0]}
+    per_round = {k: [rd[a] / rd[b] for rd in rounds] for k, (a, b) in ratios.items()}
+    out.update({k: float(np.median(v)) for k, v in per_round.items()})
+    out["ratio_spread"] = {k: [round(min(v), 3), round(max(v), 3)] for k, v in per_round.items()}
+    return out
+
+
+def predict_paper_run(m: dict, iterations: int) -> dict:
+    """A paper run's seconds per iteration and minutes per terrain: the measured PPO iteration
+    (collect_s_per_iter + learn_s_per_iter, flat ground), its collection divided by
+    train_like_uneven_over_flat on uneven ground; and check_<terrain>_over_predicted
+    (> 1: the real run was slower) where check_<terrain>_s_per_it was measured."""
+    out = {}
+    for terrain in ("flat", "uneven"):
+        slow = 1.0 if terrain == "flat" else 1.0 / m["train_like_uneven_over_flat"]
+        it = m["collect_s_per_iter"] * slow + m["learn_s_per_iter"]
+        out[f"predicted_{terrain}_s_per_it"] = it
+        out[f"paper_run_minutes_{terrain}"] = it * iterations / 60.0
+        if f"check_{terrain}_s_per_it" in m:
+            out[f"check_{terrain}_over_predicted"] = m[f"check_{terrain}_s_per_it"] / it
+    return out
+
+
 def compose_cfg(*overrides: str):
     register_configs()
     with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
@@ -267,10 +293,7 @@ def main(argv: list[str]) -> dict:
         rounds.append({name: fn() for name, fn in rates.items()})
         print(f"[bench] throughput round {r + 1}/{opts['repeats']} done in {time.perf_counter() - t0:5.1f} s",
               file=sys.stderr)
-    out: dict = {name: float(np.median([rd[name] for rd in rounds])) for name in rates}
-    per_round = {k: [rd[a] / rd[b] for rd in rounds] for k, (a, b) in ratios.items()}
-    out.update({k: float(np.median(v)) for k, v in per_round.items()})
-    out["ratio_spread"] = {k: [round(min(v), 3), round(max(v), 3)] for k, v in per_round.items()}
+    out: dict = summarise_rounds(rounds, ratios)
     out["bare_replay_max_q_diff"] = max(q_diff)  # 0.0: the replay is the pool's physics bit for bit
     stages = [
         ("paper", lambda: paper_iteration(flat, opts["paper_envs"], opts["paper_iterations"])),
@@ -285,13 +308,7 @@ def main(argv: list[str]) -> dict:
         print(f"[bench] {name:<28s} done in {time.perf_counter() - t0:5.1f} s", file=sys.stderr)
     # A paper run's time per terrain: the real PPO iteration measured at paper scale (flat,
     # the initial policy), its collection scaled to uneven ground by the train-like ratio.
-    for terrain in ("flat", "uneven"):
-        slow = 1.0 if terrain == "flat" else 1.0 / out["train_like_uneven_over_flat"]
-        it = out["collect_s_per_iter"] * slow + out["learn_s_per_iter"]
-        out[f"predicted_{terrain}_s_per_it"] = it
-        out[f"paper_run_minutes_{terrain}"] = it * flat.train.max_iterations / 60.0
-        if f"check_{terrain}_s_per_it" in out:  # > 1: the real run was slower than predicted
-            out[f"check_{terrain}_over_predicted"] = out[f"check_{terrain}_s_per_it"] / it
+    out.update(predict_paper_run(out, flat.train.max_iterations))
     # A flat paper run's minutes if every core stepped the train-like case's own physics at the
     # bare replay's rate, with no pool, task, observation or learning at all: what the
     # physics itself costs at this step.

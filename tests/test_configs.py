@@ -96,14 +96,29 @@ def test_bench_writes_every_figure_it_promises(tmp_path):
                 "check_flat_s_per_it", "check_uneven_s_per_it", "predicted_flat_s_per_it",
                 "check_flat_over_predicted", "check_uneven_over_predicted"):
         assert b[key] > 0, key
-    for key, (lo, hi) in b["ratio_spread"].items():  # a ratio is the median of its rounds' ratios
-        assert lo - 1e-3 <= b[key] <= hi + 1e-3 and 0.02 < b[key] < 50, (key, b[key], lo, hi)
-    for terrain in ("flat", "uneven"):  # the paper-run prediction is its s/it times the iterations
-        it = b[f"predicted_{terrain}_s_per_it"]
-        assert abs(b[f"paper_run_minutes_{terrain}"] - it * 2000 / 60) <= 0.01 * b[f"paper_run_minutes_{terrain}"] + 1e-3
-        assert abs(b[f"check_{terrain}_over_predicted"] - b[f"check_{terrain}_s_per_it"] / it) < 1e-2 * b[f"check_{terrain}_over_predicted"] + 1e-3
+    assert set(b["ratio_spread"]) >= {"pool_over_bare", "scaling_2_over_1", "train_like_uneven_over_flat"}
+    assert all(0.02 < b[k] < 50 for k in b["ratio_spread"])  # the arithmetic: the two tests below
     assert b["setup"]["actuator"] == "a1_motor"
     assert b["bare_replay_max_q_diff"] == 0.0  # the bare case is the pool's own physics
+
+
+def test_bench_ratios_are_medians_of_per_round_ratios_with_their_spread():
+    from a1_softmix.bench import summarise_rounds
+    rounds = [{"a": 2.0, "b": 1.0}, {"a": 3.0, "b": 1.0}, {"a": 9.0, "b": 3.0}]
+    out = summarise_rounds(rounds, {"a_over_b": ("a", "b")})
+    assert (out["a"], out["b"], out["a_over_b"]) == (3.0, 1.0, 3.0)  # ratios 2, 3, 3: not 3/1 by chance
+    assert out["ratio_spread"] == {"a_over_b": [2.0, 3.0]}
+
+
+def test_bench_predicts_a_paper_run_from_one_flat_iteration_and_the_uneven_slowdown():
+    from a1_softmix.bench import predict_paper_run
+    m = {"collect_s_per_iter": 3.0, "learn_s_per_iter": 1.0, "train_like_uneven_over_flat": 0.5,
+         "check_flat_s_per_it": 6.0}
+    out = predict_paper_run(m, 2000)
+    assert out["predicted_flat_s_per_it"] == 4.0 and out["predicted_uneven_s_per_it"] == 7.0  # 3 / 0.5 + 1
+    assert out["paper_run_minutes_flat"] == pytest.approx(4 * 2000 / 60)
+    assert out["paper_run_minutes_uneven"] == pytest.approx(7 * 2000 / 60)  # 233.3
+    assert out["check_flat_over_predicted"] == 1.5 and "check_uneven_over_predicted" not in out
 
 
 def test_committed_results_are_not_hidden_by_gitignore():
