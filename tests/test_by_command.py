@@ -22,5 +22,10 @@ def test_episodes_fall_into_right_closed_bins_of_the_commanded_vx_with_their_fal
     d.mkdir()
     ep.to_csv(d / "episodes.csv", index=False)
     assert B.main([str(d)])[str(d)].episodes.sum() == 6
+    png = tmp_path / "falls.png"
+    B.main([str(d), str(d), "--plot", str(png), "--labels", "a", "b"])
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    with pytest.raises(SystemExit, match=r"--labels: give 2 labels"):
+        B.main([str(d), str(d), "--labels", "a"])
     with pytest.raises(SystemExit, match=r"nowhere/episodes\.csv: no such file"):
         B.main([str(tmp_path / "nowhere")])
