@@ -112,6 +112,11 @@ def test_time_left_prices_each_missing_iteration_at_its_terrains_pace_and_halves
     md = progress_markdown(prog, "smoke", summaries)
     assert "Left to train: 10 iterations, about 1.8 h of the machine" in md
     assert "with the 1.6 h the finished trainings took" in md and "take about 3 h of this machine." in md  # 1.0 + 0.56 h
+    assert "Left to train: 10 iterations (no finished training to price them by)." in progress_markdown(
+        prog, "smoke", pd.DataFrame())
+    done = prog.assign(state="evaluated")
+    assert "Left to train: nothing; the trainings took 1.6 h of this machine (summary.json)." in progress_markdown(
+        done, "smoke", summaries)
 
 
 def test_reproduce_at_paper_scale_runs_every_seed_ablation_and_mpc_eval_seed_each_cell_the_faster_way():

@@ -81,6 +81,19 @@ def time_left(prog: pd.DataFrame, summaries: pd.DataFrame, scale: str) -> tuple[
     return n, sum(left[k] * s_per_it[k] for k in left) / 3600
 
 
+def _left_sentence(n_left: int, hours: float | None, summaries: pd.DataFrame, scale: str) -> str:
+    """What is left to train, in iterations and machine hours, and the plan's total."""
+    spent = float(machine_wall_s(summaries).sum() / 3600) if not summaries.empty else 0.0
+    if n_left == 0:
+        return f"Left to train: nothing; the trainings took {spent:.1f} h of this machine (summary.json)."
+    if hours is None:
+        return f"Left to train: {n_left} iterations (no finished training to price them by)."
+    return (f"Left to train: {n_left} iterations, about {hours:.1f} h of the machine at the pace of the finished"
+            " trainings on each task and terrain (median summary.json wall time per iteration, resumes included;"
+            f" a one-worker run beside another counts half); with the {spent:.1f} h the finished trainings took,"
+            f" the trainings of `make reproduce` at {scale} scale take about {spent + hours:.0f} h of this machine.")
+
+
 def _entry(r) -> str:
     if r.state == "evaluated":
         abl = f"; no torque {fmt(r.no_torque_return, 2)}" if pd.notna(r.no_torque_return) else ""
@@ -103,16 +116,7 @@ def progress_markdown(prog: pd.DataFrame, scale: str, summaries: pd.DataFrame | 
             f" {int((mpc.state == 'evaluated').sum())} of {len(mpc)} evaluation seeds."
             " Returns: the plain protocol, and where run the no-torque ablation (64 robots × 20 s at paper scale).")
     if summaries is not None:
-        n_left, hours = time_left(prog, summaries, scale)
-        head += (f" Left to train: {n_left} iterations" + ("." if hours is None else
-                 f", about {hours:.1f} h of the machine at the pace of the finished trainings on each task and"
-                 " terrain (median summary.json wall time per iteration, resumes included; a one-worker run"
-                 " beside another counts half)"))
-        if hours is not None:
-            spent = float(machine_wall_s(summaries).sum() / 3600) if not summaries.empty else 0.0
-            head += (f"; with the {spent:.1f} h the finished trainings took, the trainings of `make reproduce`"
-                     f" at {scale} scale take about {spent + hours:.0f} h of this machine")
-        head += "."
+        head += " " + _left_sentence(*time_left(prog, summaries, scale), summaries, scale)
     rows = []
     for (task, terrain, controller), g in prog.groupby(["task", "terrain", "controller"], sort=False):
         kind = g.seed_kind.iloc[0]
