@@ -36,7 +36,9 @@ def plot_falls(tables: dict[str, pd.DataFrame], out: Path, title: str = "") -> N
     import matplotlib.pyplot as plt
 
     names = list(tables)
-    bins = [str(b) for b in next(iter(tables.values())).index]
+    # pd.cut's include_lowest widens the first bin's left edge a little (0.299): label by edges
+    bins = [f"{'[' if j == 0 else '('}{iv.left:.1f}, {iv.right:.1f}]"
+            for j, iv in enumerate(next(iter(tables.values())).index)]
     width = 0.8 / len(names)
     fig, ax = plt.subplots(figsize=(6.4, 3.6))
     for i, name in enumerate(names):
@@ -44,7 +46,7 @@ def plot_falls(tables: dict[str, pd.DataFrame], out: Path, title: str = "") -> N
         xs = [j + (i - (len(names) - 1) / 2) * width for j in range(len(t))]
         bars = ax.bar(xs, 100 * t.fall_rate, width, label=name)
         ax.bar_label(bars, [f"{int(n)}" for n in t.episodes], fontsize=7, padding=1)
-    ax.set_xticks(range(len(bins)), [b.replace("(0.299", "[0.3") + " m/s" for b in bins])
+    ax.set_xticks(range(len(bins)), [b + " m/s" for b in bins])
     ax.set_xlabel("commanded forward speed (bar labels: episodes)")
     ax.set_ylabel("episodes ending in a fall [%]")
     ax.set_title(title, fontsize=9)
