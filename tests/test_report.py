@@ -179,6 +179,22 @@ def test_readme_keeps_setup_tables_figures_claims_and_the_run_lists_go_to_runs_m
         assert section in readme, section
 
 
+def test_the_pages_name_the_command_that_made_them_and_it_parses_back_to_the_same_arguments(tmp_path):
+    import shlex
+
+    from experiments.report.build import parser
+
+    out, legacy = tmp_path / "results", tmp_path / "legacy"
+    R.build(tmp_path / "nothing_here", out, legacy, "smoke")
+    line = next(ln for ln in (out / "runs.md").read_text().splitlines() if ln.startswith("Made by"))
+    cmd = line.split("`")[1]
+    assert cmd in (out / "README.md").read_text()
+    argv = shlex.split(cmd)
+    assert argv[:3] == ["python", "-m", "experiments.report"]
+    a = parser().parse_args(argv[3:])
+    assert (a.runs, a.out, a.legacy, a.scale) == (tmp_path / "nothing_here", out, legacy, "smoke")
+
+
 def test_missing_runs_do_not_crash(tmp_path):
     out = tmp_path / "results"
     res = R.build(tmp_path / "nothing_here", out)

@@ -1,6 +1,11 @@
 """Turn finished runs into the paper's tables (III, IV), figures (3-6) and a results README.
 
-    python -m experiments.report --runs runs/paper --out results
+    python -m experiments.report --runs runs/paper --out results --legacy results/runs_legacy
+    python -m experiments.report --runs results/runs --out results --legacy results/runs_legacy
+
+The second reads the files `collect` (experiments/reproduce.py) copied into results/runs/, on a
+checkout without runs/: the same tables and verdicts, but no curves of the trainings still under
+way (their weights.csv is in runs/ only). The pages name the command that made them.
 
 Inputs (one directory per run under --runs): ``<task>_<terrain>_<controller>/seed<seed>/``
 with summary.json and weights.csv from training and ``eval/<tag>/`` (metrics.json,

@@ -13,7 +13,7 @@ from . import claims as C
 from . import figures as F
 from . import marks
 from .progress import progress, progress_markdown
-from .readme import write_readme, write_runs_md
+from .readme import report_command, write_readme, write_runs_md
 from .runs import load_all_traces, load_metrics, load_summaries, load_traces, load_training, load_weights, seed_table
 from .tables import (extra_markdown, make_extra_table, make_table3, make_table4, seeds3, seeds4, table3_markdown,
                      table4_markdown, write_table)
@@ -67,16 +67,17 @@ def build(runs_root: Path, out: Path, legacy_root: Path | None = None, scale: st
         (4, C.CLAIM_TITLES[3], v4, txt4),
         (5, C.CLAIM_TITLES[4], *C.claim_no_torque(metrics)),
     ]
-    write_runs_md(out, runs_root, summaries, metrics, fw)
+    command = report_command(runs_root, out, legacy_root, scale)
+    write_runs_md(out, command, summaries, metrics, fw)
     prog = progress(metrics, runs_root, out / "in_progress", scale)
-    write_readme(out, runs_root, summaries, metrics, t3, t4, figures, claims, extra, progress_markdown(prog, scale, summaries))
+    write_readme(out, command, summaries, metrics, t3, t4, figures, claims, extra, progress_markdown(prog, scale, summaries))
     print(f"wrote {out / 'table3.csv'}, {out / 'table4.csv'}, {out / 'README.md'}, {out / 'runs.md'}")
     for num, title, verdict, _ in claims:
         print(f"claim ({num}) {title}: {verdict}")
     return {"table3": t3, "table4": t4, "figures": figures, "claims": claims, "contact": stats4, "progress": prog}
 
 
-def main(argv: list[str] | None = None) -> dict:
+def parser() -> argparse.ArgumentParser:
     from . import __doc__ as doc
 
     ap = argparse.ArgumentParser(description=doc.split("\n\n")[0])
@@ -86,7 +87,11 @@ def main(argv: list[str] | None = None) -> dict:
                     help="earlier runs (results/runs_legacy) whose final action std the std figure shows")
     ap.add_argument("--scale", default="paper", choices=sorted(SEEDS),
                     help="the scale whose plan (experiments/plan.py) the progress section counts")
-    a = ap.parse_args(argv)
+    return ap
+
+
+def main(argv: list[str] | None = None) -> dict:
+    a = parser().parse_args(argv)
     if not a.runs.is_dir():
         print(f"note: --runs {a.runs} does not exist; every run is 'not run'")
     return build(a.runs, a.out, a.legacy, a.scale)

@@ -178,12 +178,20 @@ def _short(commit: str) -> str:
     return commit[:7] + ("-dirty" if commit.endswith("-dirty") else "")
 
 
-def write_runs_md(out: Path, runs_root: Path, summaries, metrics, fw) -> str:
-    """results/runs.md: every run and evaluation the page's numbers come from, and the final weights."""
+def report_command(runs_root: Path, out: Path, legacy_root: Path | None = None, scale: str = "paper") -> str:
+    """The command line that makes the report from these arguments, as the pages name it."""
+    return " ".join(["python -m experiments.report", f"--runs {runs_root}", f"--out {out}",
+                     *([f"--legacy {legacy_root}"] if legacy_root is not None else []),
+                     *([f"--scale {scale}"] if scale != "paper" else [])])
+
+
+def write_runs_md(out: Path, command: str, summaries, metrics, fw) -> str:
+    """results/runs.md: every run and evaluation the page's numbers come from, and the final weights.
+    command: the report command that made it (`report_command`)."""
     text = "\n".join([
         "# Runs and evaluations behind results/README.md",
         "",
-        f"Made by `python -m experiments.report --runs {runs_root} --out {out}` from the run files only.",
+        f"Made by `{command}` from the run files only.",
         "",
         runs_markdown(summaries, metrics),
         "",
@@ -196,7 +204,7 @@ def write_runs_md(out: Path, runs_root: Path, summaries, metrics, fw) -> str:
     return text
 
 
-def write_readme(out: Path, runs_root: Path, summaries, metrics, t3, t4, figures: dict, claims,
+def write_readme(out: Path, command: str, summaries, metrics, t3, t4, figures: dict, claims,
                  extra: pd.DataFrame | None = None, progress_md: str | None = None) -> str:
     scales = sorted({str(s) for s in summaries.get("scale", pd.Series(dtype=str)).dropna()})
     seeds = sorted({int(s) for s in pd.concat([summaries.get("seed", pd.Series(dtype=int)),
@@ -207,7 +215,7 @@ def write_readme(out: Path, runs_root: Path, summaries, metrics, t3, t4, figures
     lines = [
         "# Results",
         "",
-        f"Made by `python -m experiments.report --runs {runs_root} --out {out}` from the run files only,"
+        f"Made by `{command}` from the run files only,"
         " but for the status notes, which are the first section of the hand-written STATUS.md."
         " Every run and evaluation behind these numbers, with its commit: [runs.md](runs.md).",
         "",
