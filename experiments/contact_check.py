@@ -12,16 +12,11 @@ can run (about 3.3 m/s) with centimetre penetration is a simulator exploit, not 
 from __future__ import annotations
 
 import collections
-import json
-from pathlib import Path
 
 import numpy as np
-import torch
 
-from a1_softmix import cli
 from a1_softmix.sim.bullet import pb
-from experiments.render import make_cfg
-from experiments.rollout import one_robot_parser, one_robot_rollout, policy_dt
+from experiments.rollout import measure_main, one_robot_rollout, policy_dt
 
 SETTLE_S = 1.0  # distance is measured from here on
 
@@ -56,15 +51,7 @@ def check(cfg, checkpoint: str, seconds: float, seed: int) -> dict:
 
 
 def main(argv: list[str] | None = None) -> dict:
-    ap = one_robot_parser(__doc__)
-    ap.add_argument("--out", type=Path, default=None, help="also write the JSON here, with its setup")
-    a = ap.parse_args(argv)
-    torch.set_num_threads(1)
-    out = check(make_cfg(a.task, a.terrain, a.controller), a.checkpoint, a.seconds, a.seed)
-    print(json.dumps(out, indent=1))
-    if a.out is not None:
-        cli.write_with_setup(a.out, out, "experiments.contact_check", argv, checkpoint=a.checkpoint, seed=a.seed)
-    return out
+    return measure_main(__doc__, "experiments.contact_check", check, argv)
 
 
 if __name__ == "__main__":

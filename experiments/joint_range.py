@@ -5,23 +5,18 @@
 Isaac Gym, the paper's simulator, enforces a1.urdf's joint position limits as hard articulation
 limits. PyBullet enforces them too, but as soft constraints that a sustained torque pushes
 through (a hip held at its full 20 N·m settles 0.06 rad past its -0.80 rad limit:
-tests/test_joint_range.py), so a gait could gain range that the paper's robot does not have. One robot, deterministic actions, the training
-config. Prints each joint's range over the rollout, its limits, the share of policy steps it is
-more than ``TOLERANCE_RAD`` past a limit and the furthest it goes past.
+tests/test_joint_range.py), so a gait could gain range that the paper's robot does not have.
+One robot, deterministic actions, the training config. Prints each joint's range over the
+rollout, its limits, the share of policy steps it is more than ``TOLERANCE_RAD`` past a limit
+and the furthest it goes past.
 """
 
 from __future__ import annotations
 
-import json
-from pathlib import Path
-
 import numpy as np
-import torch
 
-from a1_softmix import cli
 from a1_softmix.sim.bullet import pb
-from experiments.render import make_cfg
-from experiments.rollout import one_robot_parser, one_robot_rollout
+from experiments.rollout import measure_main, one_robot_rollout
 
 TOLERANCE_RAD = 0.01  # below this, past a limit is the constraint's own give
 
@@ -58,16 +53,7 @@ def measure(cfg, checkpoint: str, seconds: float, seed: int) -> dict:
 
 
 def main(argv: list[str] | None = None) -> dict:
-    ap = one_robot_parser(__doc__)
-    ap.add_argument("--out", type=Path, default=None, help="also write the JSON here, with its setup")
-    a = ap.parse_args(argv)
-    torch.set_num_threads(1)
-    out = measure(make_cfg(a.task, a.terrain, a.controller, ["env.sim.visual_shapes=false"]),
-                  a.checkpoint, a.seconds, a.seed)
-    print(json.dumps(out, indent=1))
-    if a.out is not None:
-        cli.write_with_setup(a.out, out, "experiments.joint_range", argv, checkpoint=a.checkpoint, seed=a.seed)
-    return out
+    return measure_main(__doc__, "experiments.joint_range", measure, argv, ["env.sim.visual_shapes=false"])
 
 
 if __name__ == "__main__":

@@ -1,9 +1,11 @@
 """One robot driven by a policy (or the MPC), for the scripts that look at a single robot:
-render (GIFs) and contact_check (contacts, penetration, real travel)."""
+render (GIFs), contact_check (contacts, penetration, real travel), joint_range and toe_slip."""
 
 from __future__ import annotations
 
 import argparse
+import json
+from pathlib import Path
 from typing import Callable
 
 from omegaconf import OmegaConf
@@ -65,3 +67,24 @@ def one_robot_parser(doc: str) -> argparse.ArgumentParser:
     ap.add_argument("--seconds", type=float, default=5.0)
     ap.add_argument("--seed", type=int, default=0)
     return ap
+
+
+def measure_main(doc: str, module: str, measure: Callable, argv: list[str] | None,
+                 overrides: list[str] = ()) -> dict:
+    """The command line of a one-robot measurement: parse ``one_robot_parser(doc)`` plus
+    ``--out``, run ``measure(cfg, checkpoint, seconds, seed) -> dict`` on one torch thread,
+    print its JSON and, with ``--out``, write it with its setup (the command, the commit)."""
+    import torch
+
+    from a1_softmix import cli
+    from experiments.render import make_cfg  # render imports this module
+
+    ap = one_robot_parser(doc)
+    ap.add_argument("--out", type=Path, default=None, help="also write the JSON here, with its setup")
+    a = ap.parse_args(argv)
+    torch.set_num_threads(1)
+    out = measure(make_cfg(a.task, a.terrain, a.controller, list(overrides)), a.checkpoint, a.seconds, a.seed)
+    print(json.dumps(out, indent=1))
+    if a.out is not None:
+        cli.write_with_setup(a.out, out, module, argv, checkpoint=a.checkpoint, seed=a.seed)
+    return out

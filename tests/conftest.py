@@ -17,6 +17,19 @@ ROOT = Path(__file__).resolve().parent.parent
 register_configs()
 
 
+@pytest.fixture
+def standing_policy(tmp_path) -> Path:
+    """A TorchScript policy of action 0 for every observation (84 -> 12): under joint-PD it holds
+    the middle of each joint's range, so the robot stands."""
+    torch = pytest.importorskip("torch")
+    zero = torch.nn.Linear(84, 12)
+    torch.nn.init.zeros_(zero.weight)
+    torch.nn.init.zeros_(zero.bias)
+    path = tmp_path / "stand.pt"
+    torch.jit.script(zero).save(str(path))
+    return path
+
+
 def make_cfg(*overrides: str, config_name: str = "config"):
     with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
         return compose(config_name=config_name, overrides=list(overrides))

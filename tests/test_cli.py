@@ -151,17 +151,11 @@ def test_evaluate_writes_the_protocol_metrics(trained):
     assert m["mean_vx"] == pytest.approx((ep.mean_vx * ep.length_s).sum() / ep.length_s.sum(), rel=1e-4, abs=1e-6)
 
 
-def test_evaluating_a_standing_robot_scores_the_hand_computed_return_of_a_missed_command(tmp_path):
+def test_evaluating_a_standing_robot_scores_the_hand_computed_return_of_a_missed_command(tmp_path, standing_policy):
     """Action 0 under joint-PD holds the middle of each joint's range: the robot stands. At the
     command (0.5, 0, 0) it misses vx by 0.5 m/s and wz by nothing, so each second earns
     2·exp(-0.5²/0.4) + 1·exp(0) (conf/task/velocity.yaml; the torque and z terms are ~1e-3)."""
-    torch = pytest.importorskip("torch")
-    zero = torch.nn.Linear(84, 12)
-    torch.nn.init.zeros_(zero.weight)
-    torch.nn.init.zeros_(zero.bias)
-    ckpt = tmp_path / "stand.pt"
-    torch.jit.script(zero).save(str(ckpt))
-    r = run_module("a1_softmix.evaluate", "+task=velocity", "controller=joint_pd", *SMOKE, f"checkpoint={ckpt}",
+    r = run_module("a1_softmix.evaluate", "+task=velocity", "controller=joint_pd", *SMOKE, f"checkpoint={standing_policy}",
                    "eval.command=[0.5,0.0,0.0]", "eval.episode_s=2.0", "eval.traces=false", cwd=tmp_path)
     assert r.returncode == 0, r.stderr[-2000:]
     m = json.loads(next(tmp_path.glob("runs/smoke/velocity_flat_joint_pd/seed1/eval/*/metrics.json")).read_text())

@@ -38,16 +38,10 @@ def test_distance_past_a_joint_limit_is_zero_inside_and_the_overshoot_outside():
     np.testing.assert_allclose(past, [[0.0, 0.0], [0.1, 0.3], [0.3, 0.4]], atol=1e-12)
 
 
-def test_a_standing_robot_keeps_every_joint_inside_the_urdf_limits(tmp_path):
-    torch = pytest.importorskip("torch")
+def test_a_standing_robot_keeps_every_joint_inside_the_urdf_limits(tmp_path, standing_policy):
     from experiments import joint_range
 
-    zero = torch.nn.Linear(84, 12)  # action 0: joint-PD to the middle of its range, i.e. stand
-    torch.nn.init.zeros_(zero.weight)
-    torch.nn.init.zeros_(zero.bias)
-    ckpt = tmp_path / "policy.pt"
-    torch.jit.script(zero).save(str(ckpt))
-    out = joint_range.main(["--checkpoint", str(ckpt), "--task", "velocity", "--controller", "joint_pd",
+    out = joint_range.main(["--checkpoint", str(standing_policy), "--task", "velocity", "--controller", "joint_pd",
                             "--seconds", "1.0", "--out", str(tmp_path / "range.json")])
     assert out["policy_steps"] == 50 and len(out["joints"]) == 12
     assert out["share_of_steps_any_joint_past"] == 0.0

@@ -289,16 +289,10 @@ def test_a_row_written_twice_by_an_interrupted_run_is_one_seed(tmp_path):
     assert c.loc[c.env_step == 400, "mean"].item() == pytest.approx(0.9)
 
 
-def test_contact_check_of_a_standing_robot_finds_only_toes_and_no_travel(tmp_path):
-    torch = pytest.importorskip("torch")
+def test_contact_check_of_a_standing_robot_finds_only_toes_and_no_travel(standing_policy):
     from experiments import contact_check
 
-    zero = torch.nn.Linear(84, 12)  # action 0: joint-PD to the middle of its range, i.e. stand
-    torch.nn.init.zeros_(zero.weight)
-    torch.nn.init.zeros_(zero.bias)
-    ckpt = tmp_path / "policy.pt"
-    torch.jit.script(zero).save(str(ckpt))
-    out = contact_check.main(["--checkpoint", str(ckpt), "--task", "velocity", "--controller", "joint_pd",
+    out = contact_check.main(["--checkpoint", str(standing_policy), "--task", "velocity", "--controller", "joint_pd",
                               "--seconds", "1.5"])
     assert out["distance_m"] < 0.05 and 0.0 <= out["speed_m_per_s"] < 0.1
     # the spawn drop briefly touches a calf and sinks a toe ~2 cm; standing, contacts are on the toes
