@@ -234,10 +234,21 @@ def check_run(terrain: str, iterations: int, overrides: list[str]) -> dict:
             f"check_{terrain}_learn_s_per_it": speed["learn_s_per_it"]}
 
 
+def usage() -> str:
+    """--help: this module's docstring and the bench.* options with their defaults."""
+    return __doc__ + "\nOptions (bench.<key>=<value>, beside any Hydra override of conf/):\n" + "\n".join(
+        f"  bench.{k}={v}" for k, v in DEFAULTS.items())
+
+
 def main(argv: list[str]) -> dict:
+    if {"-h", "--help"} & set(argv):
+        print(usage())
+        return {}
     opts = dict(DEFAULTS)
     overrides = []
     for a in argv:
+        if "=" not in a:  # Hydra would fail later with a parser traceback
+            raise cli.ConfigError(f"{a}: not an override; give key=value (bench.<key> or a conf/ key), or --help")
         k, _, v = a.partition("=")
         if k.startswith("bench."):
             key = k[len("bench."):]

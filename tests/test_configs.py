@@ -102,6 +102,16 @@ def test_bench_writes_every_figure_it_promises(tmp_path):
     assert b["bare_replay_max_q_diff"] == 0.0  # the bare case is the pool's own physics
 
 
+def test_bench_help_lists_its_options_and_a_bare_word_is_a_one_line_error(capsys):
+    from a1_softmix import bench, cli
+
+    assert bench.main(["--help"]) == {}
+    text = capsys.readouterr().out
+    assert "Throughput benchmark" in text and all(f"bench.{k}={v}" in text for k, v in bench.DEFAULTS.items())
+    with pytest.raises(cli.ConfigError, match="^fast: not an override"):
+        bench.main(["fast"])
+
+
 def test_bench_ratios_are_medians_of_per_round_ratios_with_their_spread():
     from a1_softmix.bench import summarise_rounds
     rounds = [{"a": 2.0, "b": 1.0}, {"a": 3.0, "b": 1.0}, {"a": 9.0, "b": 3.0}]
