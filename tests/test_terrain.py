@@ -219,7 +219,9 @@ def test_a_plane_at_z0_touches_links_on_clipped_cells_a_second_time_and_one_belo
     below, field_below = _plane_and_field_contacts(-0.03)
     assert at_zero > 0.02 * field_at_zero  # measured: 108 plane against 1253 field contacts (2.5 ms)
     assert below <= 0.2 * at_zero  # measured: 0; only links more than 1 cm deep could reach it
-    assert abs(field_below - field_at_zero) < 0.1 * field_at_zero  # the field holds the same
+    # the field still carries the robots; the two rollouts part chaotically once their plane
+    # contacts differ (1253 vs 1282 on one CPU, 1282 vs 1527 on an AMD EPYC)
+    assert abs(field_below - field_at_zero) < 0.3 * field_at_zero
 
 
 def test_no_link_of_robots_driven_by_random_actions_sinks_2_cm_below_the_uneven_surface():
