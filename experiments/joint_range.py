@@ -43,9 +43,10 @@ def measure(cfg, checkpoint: str, seconds: float, seed: int) -> dict:
     q = np.array(rows)
     lower, upper = (np.array([v[i] for v in joints.values()]) for i in (1, 2))
     past = distance_past(q, lower, upper)
-    share, furthest = (past > TOLERANCE_RAD).mean(axis=0), past.max(axis=0)
+    over = past > TOLERANCE_RAD
+    share, furthest = over.mean(axis=0), past.max(axis=0)
     return {"policy_steps": len(q), "episode_len_at_end": ep_len, "tolerance_rad": TOLERANCE_RAD,
-            "share_of_steps_any_joint_past": round(float((past > TOLERANCE_RAD).any(axis=1).mean()), 3),
+            "share_of_steps_any_joint_past": round(float(over.any(axis=1).mean()), 3),
             "joints": {name: {"range_rad": [round(float(q[:, i].min()), 3), round(float(q[:, i].max()), 3)],
                               "limits_rad": [round(lo, 3), round(hi, 3)],
                               "share_past": round(float(share[i]), 3), "furthest_past_rad": round(float(furthest[i]), 3)}

@@ -72,3 +72,4 @@ if __name__ == "__main__":
     old = {} if "--reset" in sys.argv or not FIXTURE.exists() else dict(np.load(FIXTURE))
     here = {f"{name}@{cpu_name()}": rollout(*o) for name, o in CASES.items()}
     np.savez_compressed(FIXTURE, **{**old, **here})
+    print(f"wrote {FIXTURE}: {sorted(here)} added")
