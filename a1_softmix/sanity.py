@@ -90,19 +90,36 @@ class Recorder:
 
 # --- figures from traces (pure) -----------------------------------------------------------
 def real_speed(xy: np.ndarray, valid: np.ndarray, dt: float, settle_s: float = SETTLE_S) -> np.ndarray:
-    """(n,) world-frame distance over time [m/s], each robot from settle_s to its last valid step.
+    """(n,) ground the trunk covers over time [m/s], each robot from settle_s to its last valid step.
+
+    The path length, Σ |xy[t] - xy[t-1]| over policy steps, not the chord: a robot running a
+    circle covers its speed in ground but little straight-line distance (dash/flat/hybrid seed
+    3 circled at ~6 m/s with a 2 m/s chord). Gait sway adds to the path, but little: 8 cm/s of
+    sideways sway on 1 m/s of travel adds 0.3%.
 
     Args:
         xy: (T, n, 2) trunk position [m]; valid: (T, n) bool, the first episode.
     Robots whose episode ends within settle_s + 0.5 s get NaN.
     """
+    return _speed(xy, valid, dt, settle_s, chord=False)
+
+
+def net_speed(xy: np.ndarray, valid: np.ndarray, dt: float, settle_s: float = SETTLE_S) -> np.ndarray:
+    """(n,) straight-line distance from settle_s to the last valid step over the time [m/s]."""
+    return _speed(xy, valid, dt, settle_s, chord=True)
+
+
+def _speed(xy: np.ndarray, valid: np.ndarray, dt: float, settle_s: float, chord: bool) -> np.ndarray:
     start = int(round(settle_s / dt))
     T, n = valid.shape
     out = np.full(n, np.nan)
     for i in range(n):
         last = int(np.flatnonzero(valid[:, i])[-1]) if valid[:, i].any() else -1
         if last - start >= int(round(0.5 / dt)):
-            out[i] = np.linalg.norm(xy[last, i] - xy[start, i]) / ((last - start) * dt)
+            seg = xy[start : last + 1, i]
+            dist = (np.linalg.norm(seg[-1] - seg[0]) if chord
+                    else np.linalg.norm(np.diff(seg, axis=0), axis=1).sum())
+            out[i] = dist / ((last - start) * dt)
     return out
 
 
@@ -137,9 +154,11 @@ def summarize(trace: np.ndarray, valid: np.ndarray, dt: float, peak_power_w: flo
     contacts = col("contacts")[v].sum()
     pos_power = col("pos_work")[v] / dt
     fin = np.isfinite(speeds)
+    net = net_speed(trace[..., [COL["x"], COL["y"]]], v, dt)
     out = {
         "real_speed_m_s": float(np.mean(speeds[fin])) if fin.any() else float("nan"),
         "real_speed_max_m_s": float(np.max(speeds[fin])) if fin.any() else float("nan"),
+        "net_speed_m_s": float(np.mean(net[fin])) if fin.any() else float("nan"),  # chord: turning shows as a gap
         "joint_speed_p99_rad_s": float(np.percentile(col("joint_speed")[v], 99)),
         "joint_speed_limit_rad_s": [float(x) for x in np.asarray(velocity_limit)[:3]],
         "joint_speed_ratio_p99": float(np.percentile(col("joint_speed_ratio")[v], 99)),

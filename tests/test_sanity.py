@@ -6,7 +6,8 @@ import numpy as np
 import pybullet as pb
 
 from a1_softmix import robot
-from a1_softmix.sanity import (COL, ENERGY_TOL_J, FIELDS, Recorder, energy_excess, real_speed, summarize,
+from a1_softmix.sanity import (COL, ENERGY_TOL_J, FIELDS, Recorder, energy_excess, net_speed, real_speed,
+                               summarize,
                                violations)
 from a1_softmix.sim.actuator import Actuator, ActuatorConfig
 from a1_softmix.sim.terrain import TerrainConfig
@@ -16,7 +17,7 @@ DT = SimConfig().dt  # [s]
 DECIMATION = SimConfig().decimation
 
 
-def test_real_speed_is_world_distance_over_time_from_the_settle_time_to_the_last_valid_step():
+def test_real_speed_on_a_straight_line_is_distance_over_time_from_the_settle_time_to_the_last_valid_step():
     T, dt = 100, 0.02
     t = np.arange(T) * dt
     xy = np.zeros((T, 2, 2))
@@ -27,6 +28,25 @@ def test_real_speed_is_world_distance_over_time_from_the_settle_time_to_the_last
     np.testing.assert_allclose(real_speed(xy, valid, dt, settle_s=0.4), [3.0, 1.0])
     valid[30:, 1] = False  # less than 0.5 s after settling: no figure
     assert np.isnan(real_speed(xy, valid, dt, settle_s=0.4)[1])
+
+
+def test_real_speed_of_a_robot_running_a_circle_is_its_path_speed_not_its_chord():
+    """6 m/s on a circle of 11 m radius (dash/flat/hybrid seed 3's figures): 0.545 rad/s, so
+    from 1 s to 20 s the trunk sweeps 10.36 rad; the chord is 2·11·|sin(10.36/2)| = 19.62 m
+    over 19 s = 1.033 m/s, the path 6 m/s (less 5e-6 of it for the 20 ms polygon)."""
+    T, dt, R, v = 1001, 0.02, 11.0, 6.0
+    phi = v / R * np.arange(T) * dt
+    xy = np.stack([R * np.sin(phi), R * (1.0 - np.cos(phi))], axis=-1)[:, None, :]  # (T, 1, 2)
+    valid = np.ones((T, 1), bool)
+    np.testing.assert_allclose(real_speed(xy, valid, dt), [6.0], rtol=1e-5)
+    np.testing.assert_allclose(net_speed(xy, valid, dt), [19.620186 / 19.0], rtol=1e-6)
+    assert violations(summarize(_circle_trace(xy, T), valid, dt, 100.0, np.full(12, 21.0))) == ["real_speed_m_s"]
+
+
+def _circle_trace(xy: np.ndarray, T: int) -> np.ndarray:
+    trace = np.zeros((T, 1, len(FIELDS)))
+    trace[..., COL["x"]], trace[..., COL["y"]] = xy[..., 0], xy[..., 1]
+    return trace
 
 
 def test_energy_excess_is_gain_minus_motor_work_per_window():
@@ -62,7 +82,7 @@ def test_summarize_turns_a_hand_made_trace_into_the_metrics_figures_over_valid_s
     tr[c["contacts"]], tr[r1["contacts"]], tr[r1["nontoe"]] = 4.0, 4.0, 1.0
     m = summarize(tr, valid, dt, peak_power_w=175.9, velocity_limit=np.full(12, 21.0))
     expected = {
-        "real_speed_m_s": 1.0, "real_speed_max_m_s": 1.0,
+        "real_speed_m_s": 1.0, "real_speed_max_m_s": 1.0, "net_speed_m_s": 1.0,
         "joint_speed_p99_rad_s": 10.0,
         "motor_power_peak_w": 500.0,
         "motor_power_mean_w": (100 * 2.0 + 60 * 1.0) / 160 / dt,  # 81.25 W
