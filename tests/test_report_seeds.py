@@ -196,7 +196,7 @@ def dash_tree(tmp_path) -> Path:
     _eval(root, "dash_flat_proposed", 1, "none", mean_return=398.0,
           **_sane(10.8, sanity_violations=["real_speed_m_s"]))
     _eval(root, "dash_flat_proposed", 2, "none", mean_return=390.0, **_sane(3.0))
-    _eval(root, "dash_flat_hybrid", 1, "none", mean_return=300.0, fall_rate=0.25, **_sane(2.5))
+    _eval(root, "dash_flat_hybrid", 1, "none", mean_return=300.0, fall_rate=0.25, **_sane(2.5, net_speed_m_s=0.8))
     _eval(root, "dash_flat_position_only", 1, "none", mean_return=150.0)
     return root
 
@@ -218,6 +218,15 @@ def test_a_cell_whose_policy_breaks_a_bound_is_marked_and_one_inside_is_not(dash
     assert "- † dash / flat / proposed: seed 1: real_speed_m_s 10.800 > 4.000" in md
     seeds = T.seeds4(m)
     assert list(seeds.loc[seeds.controller == "proposed", "sanity"]) == ["seed 1: real_speed_m_s 10.800 > 4.000", "ok"]
+
+
+def test_the_dash_seed_table_shows_a_circling_policys_net_speed_beside_its_real_speed(dash_tree):
+    seeds = T.seeds4(R.load_metrics(dash_tree)).set_index("controller")
+    assert seeds.loc["hybrid", "real_speed"] == 2.5 and seeds.loc["hybrid", "net_speed"] == 0.8
+    assert seeds.loc["position_only", "net_speed"] == R.MISSING  # an old metrics.json: no figure
+    md = T.seeds_markdown(T.seeds4(R.load_metrics(dash_tree)), T.T4_KEYS)
+    assert "net speed [m/s]" in md.splitlines()[0]
+    assert "| flat | hybrid | seed 1 | 300.00 | 0.250 | 2.500 | 0.800 |" in md
 
 
 def test_build_writes_sanity_columns_per_seed_csv_and_the_readme_section(dash_tree, tmp_path):

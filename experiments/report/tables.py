@@ -1,7 +1,8 @@
 """Tables III (velocity tracking) and IV (dash): per seed, and mean ± 95% interval over seeds.
 
-Each controller's cells: return (ours and the paper's), fall rate, real speed (world-frame
-distance over time, from the sanity figures; '—' when the metrics.json predates them), the
+Each controller's cells: return (ours and the paper's), fall rate, real speed (the length of
+the trunk's world-frame path over time, from the sanity figures; '—' when the metrics.json
+predates them), the
 task's tracking figure, the seed count and a sanity column; '†' marks a cell whose policy
 breaks a physics sanity bound (see marks.py). Ratios are of the seed means (no interval)."""
 
@@ -32,16 +33,19 @@ T4_RATIOS = ("proposed_over_hybrid",)
 T3_KEYS = (("return", "mean_return"), ("fall_rate", "fall_rate"), ("real_speed", "real_speed_m_s"),
            ("vx_rmse", "vx_rmse"))
 T4_KEYS = (("return", "mean_return"), ("fall_rate", "fall_rate"), ("real_speed", "real_speed_m_s"),
-           ("mean_vx", "mean_vx"))
+           ("net_speed", "net_speed_m_s"), ("mean_vx", "mean_vx"))
+# sanity figures an older metrics.json lacks: shown as MISSING, not as 'n/a'
+SANITY_KEYS = ("real_speed_m_s", "net_speed_m_s")
 NAMES = {"return": "return", "fall_rate": "fall rate", "real_speed": "real speed [m/s]",
+         "net_speed": "net speed [m/s]",
          "vx_rmse": "vx RMSE [m/s]", "mean_vx": "mean vx [m/s]"}
 CI_NOTE = ("ours: mean ± half-width of the 95% interval over seeds (Student t over the seed means,"
            " t_{0.975,n-1}·s/√n; the MPC's seeds are its evaluation seeds); one seed: its value, no interval."
-           " Ratios are of the seed means. real speed: the trunk's straight-line world-frame distance"
+           " Ratios are of the seed means. real speed: the length of the trunk's world-frame path"
            " from 1 s into the episode over the time since, from the sanity figures (— where the"
            " metrics.json predates them): ground actually covered, not a velocity reading, checked"
-           " against the 4 m/s bound; velocity commands turn the robot, so there it is below the"
-           " mean vx.")
+           " against the 4 m/s bound. net speed: the straight-line distance over the same time; a"
+           " robot running a circle shows a net speed far below its real speed.")
 
 
 def metric(metrics: pd.DataFrame, task: str, terrain: str, controller: str, key: str,
@@ -68,7 +72,7 @@ def cell(metrics: pd.DataFrame, task: str, terrain: str, controller: str, keys, 
             out[f"{prefix}_{col}"], out[f"{prefix}_{col}_ci95"] = NOT_RUN, NOT_RUN
             continue
         iv = t_interval(st[key]) if key in st else t_interval([])
-        missing = MISSING if key == "real_speed_m_s" else "n/a"
+        missing = MISSING if key in SANITY_KEYS else "n/a"
         out[f"{prefix}_{col}"] = iv.mean if iv.n else missing
         out[f"{prefix}_{col}_ci95"] = iv.half if iv.n else missing
     out[f"{prefix}_seeds"] = n
@@ -157,7 +161,7 @@ def make_seed_table(metrics: pd.DataFrame, task: str, terrains, controllers, key
                 row = {"terrain": terrain, "controller": c, "seed_kind": r["unit_kind"], "seed": r["unit"]}
                 for col, key in keys:
                     v = r.get(key, float("nan"))
-                    row[col] = MISSING if key == "real_speed_m_s" and not np.isfinite(v) else v
+                    row[col] = MISSING if key in SANITY_KEYS and not np.isfinite(v) else v
                 one = st[st.unit == r["unit"]]
                 row["sanity"] = marks.sanity_cell(one)
                 rows.append(row)
