@@ -62,7 +62,7 @@ actuator:
   armature: 0.0
 env:
   num_envs: 256
-  num_workers: 1
+  num_workers: 2
   sim:
     dt: 0.0025
     decimation: 8
@@ -81,7 +81,7 @@ train:
   max_iterations: 2000
   num_steps_per_env: 24
   save_interval: 50
-  torch_threads: 1
+  torch_threads: 2
   weights_every_steps: 100
   export: jit
   algorithm:
