@@ -148,13 +148,14 @@ def summarize(trace: np.ndarray, valid: np.ndarray, dt: float, peak_power_w: flo
     """metrics.json figures from the sanity trace (T, n, len(FIELDS)) of an evaluation."""
     v = valid
     col = lambda name: trace[..., COL[name]]  # noqa: E731 - a local accessor
-    speeds = real_speed(trace[..., [COL["x"], COL["y"]]], v, dt)
+    xy = trace[..., [COL["x"], COL["y"]]]
+    speeds = real_speed(xy, v, dt)
     excess = energy_excess(col("energy"), col("pos_work"), v, int(round(WINDOW_S / dt)))
     stance = col("stance")[v].sum()
     contacts = col("contacts")[v].sum()
     pos_power = col("pos_work")[v] / dt
     fin = np.isfinite(speeds)
-    net = net_speed(trace[..., [COL["x"], COL["y"]]], v, dt)
+    net = net_speed(xy, v, dt)
     out = {
         "real_speed_m_s": float(np.mean(speeds[fin])) if fin.any() else float("nan"),
         "real_speed_max_m_s": float(np.max(speeds[fin])) if fin.any() else float("nan"),

@@ -2,9 +2,9 @@
 
 Each controller's cells: return (ours and the paper's), fall rate, real speed (the length of
 the trunk's world-frame path over time, from the sanity figures; '—' when the metrics.json
-predates them), the
-task's tracking figure, the seed count and a sanity column; '†' marks a cell whose policy
-breaks a physics sanity bound (see marks.py). Ratios are of the seed means (no interval)."""
+predates them), the task's tracking figure, the seed count and a sanity column; '†' marks a
+cell whose policy breaks a physics sanity bound (see marks.py). Ratios are of the seed means
+(no interval)."""
 
 from __future__ import annotations
 
