@@ -11,6 +11,7 @@ from experiments.plan import SEEDS
 
 from . import claims as C
 from . import figures as F
+from . import legacy as L
 from . import marks
 from .progress import progress, progress_markdown
 from .readme import report_command, write_readme, write_runs_md
@@ -71,6 +72,10 @@ def build(runs_root: Path, out: Path, legacy_root: Path | None = None, scale: st
     write_runs_md(out, command, summaries, metrics, fw)
     prog = progress(metrics, runs_root, out / "in_progress", scale)
     write_readme(out, command, summaries, metrics, t3, t4, figures, claims, extra, progress_markdown(prog, scale, summaries))
+    if legacy_root is not None:
+        wrote = L.write_into(out / "STATUS.md", L.legacy_markdown(L.legacy_table(load_metrics(legacy_root), metrics)))
+        print(f"{'wrote' if wrote else 'skipped'} the legacy table of {out / 'STATUS.md'}"
+              + ("" if wrote else f": no file with its marker lines ({L.BEGIN[:24]}...)"))
     print(f"wrote {out / 'table3.csv'}, {out / 'table4.csv'}, {out / 'README.md'}, {out / 'runs.md'}")
     for num, title, verdict, _ in claims:
         print(f"claim ({num}) {title}: {verdict}")
@@ -84,7 +89,8 @@ def parser() -> argparse.ArgumentParser:
     ap.add_argument("--runs", type=Path, default=Path("runs/paper"), help="directory of <task>_<terrain>_<controller>/")
     ap.add_argument("--out", type=Path, default=Path("results"), help="where the tables, figures, README go")
     ap.add_argument("--legacy", type=Path, default=None,
-                    help="earlier runs (results/runs_legacy) whose final action std the std figure shows")
+                    help="earlier runs (results/runs_legacy): their final action std in the std figure, their "
+                         "returns in STATUS.md's legacy table")
     ap.add_argument("--scale", default="paper", choices=sorted(SEEDS),
                     help="the scale whose plan (experiments/plan.py) the progress section counts")
     return ap
