@@ -39,8 +39,8 @@ def test_legacy_table_sets_seed_1_beside_the_legacy_run_and_averages_the_mpc_eva
     assert p["cause"] == L.CAUSES[("velocity", "flat", "proposed")]
     # (57 + 54) / 2 = 55.5, falls (0 + 25%) / 2 = 12.5%
     mpc = _row(df, "velocity / flat / mpc")
-    assert mpc["legacy"] == "57.00 (vx 0.50 m/s, 0.0% falls, eval seed 12345)"
-    assert mpc["now"] == "55.50 (min 54.00, max 57.00) (vx 0.50 m/s, 12.5% falls, mean of 2 eval seeds)"
+    assert mpc["legacy"] == "57.00 (vx 0.50 m/s, 0.0% falls; eval seed 12345)"
+    assert mpc["now"] == "55.50 (vx 0.50 m/s, 12.5% falls; mean of 2 eval seeds, 54.00-57.00)"
     # a cell with no run today has no cause to name
     assert _row(df, "velocity / flat / joint_pd")["now"] == "not run"
     assert _row(df, "velocity / flat / joint_pd")["cause"] == "—"

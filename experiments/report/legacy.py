@@ -50,17 +50,17 @@ def _of_cell(metrics: pd.DataFrame, cell: tuple[str, str, str]) -> tuple[pd.Data
 
 
 def _summary(st: pd.DataFrame, which: str) -> str:
-    """'56.73 (vx 0.95 m/s, 1.6% falls)', with the mark where the rows break a bound."""
+    """'56.73 (vx 0.95 m/s, 1.6% falls)', with the mark where the rows break a bound; several
+    rows (the MPC's eval seeds): their mean, and the range of their returns."""
     if st.empty:
         return NOT_RUN
     ret = st["mean_return"].mean()
     vx = st["mean_vx"].mean() if "mean_vx" in st else float("nan")
     falls = 100.0 * st["fall_rate"].mean()
-    spread = ""
+    tail = f"; {which}" if which and which != "seed 1" else ""
     if len(st) > 1:
-        spread = f" (min {fmt(st['mean_return'].min(), 2)}, max {fmt(st['mean_return'].max(), 2)})"
-    tail = f", {which}" if which and which != "seed 1" else ""
-    return f"{fmt(ret, 2)}{marks.mark(st)}{spread} (vx {fmt(vx, 2)} m/s, {falls:.1f}% falls{tail})"
+        tail += f", {fmt(st['mean_return'].min(), 2)}-{fmt(st['mean_return'].max(), 2)}"
+    return f"{fmt(ret, 2)}{marks.mark(st)} (vx {fmt(vx, 2)} m/s, {falls:.1f}% falls{tail})"
 
 
 def legacy_table(legacy: pd.DataFrame, now: pd.DataFrame) -> pd.DataFrame:
