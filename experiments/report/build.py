@@ -14,9 +14,10 @@ from . import figures as F
 from . import legacy as L
 from . import marks
 from .progress import progress, progress_markdown
-from .readme import report_command, write_readme, write_runs_md
+from .readme import provenance, report_command, write_readme, write_runs_md
 from .runs import load_all_traces, load_metrics, load_summaries, load_traces, load_training, load_weights, seed_table
-from .tables import (extra_markdown, make_extra_table, make_table3, make_table4, seeds3, seeds4, table3_markdown,
+from .tables import (extra_markdown, make_extra_table, make_table3, make_table4, seeds3, seeds4, seeds_extra,
+                     table3_markdown,
                      table4_markdown, write_table)
 from .weights import final_weights
 
@@ -25,12 +26,14 @@ def build(runs_root: Path, out: Path, legacy_root: Path | None = None, scale: st
     """scale: the plan the progress section counts against (experiments/plan.py)."""
     out.mkdir(parents=True, exist_ok=True)
     summaries, metrics, weights = load_summaries(runs_root), load_metrics(runs_root), load_weights(runs_root)
+    command = report_command(runs_root, out, legacy_root, scale)
+    prov = provenance(command, summaries, metrics)
     t3, t4 = make_table3(metrics), make_table4(metrics)
-    write_table(t3, table3_markdown(t3, metrics), out / "table3", seeds3(metrics))
-    write_table(t4, table4_markdown(t4, metrics), out / "table4", seeds4(metrics))
+    write_table(t3, table3_markdown(t3, metrics), out / "table3", seeds3(metrics), prov)
+    write_table(t4, table4_markdown(t4, metrics), out / "table4", seeds4(metrics), prov)
     extra = make_extra_table(metrics)
     if not extra.empty:
-        write_table(extra, extra_markdown(extra), out / "table_extra")
+        write_table(extra, extra_markdown(extra, metrics), out / "table_extra", seeds_extra(metrics), prov)
     fw = final_weights(weights)
     legacy = load_summaries(legacy_root) if legacy_root is not None else pd.DataFrame()
     tr_all = load_all_traces(runs_root, "dash", "flat", "proposed", "none")
@@ -68,7 +71,6 @@ def build(runs_root: Path, out: Path, legacy_root: Path | None = None, scale: st
         (4, C.CLAIM_TITLES[3], v4, txt4),
         (5, C.CLAIM_TITLES[4], *C.claim_no_torque(metrics)),
     ]
-    command = report_command(runs_root, out, legacy_root, scale)
     write_runs_md(out, command, summaries, metrics, fw)
     prog = progress(metrics, runs_root, out / "in_progress", scale)
     write_readme(out, command, summaries, metrics, t3, t4, figures, claims, extra, progress_markdown(prog, scale, summaries))

@@ -12,7 +12,7 @@ from . import marks
 from .runs import machine_wall_s, wall_s
 from .claims import METHOD
 from .tables import T3_RATIOS, T4_RATIOS, extra_markdown, table3_markdown, table4_markdown
-from .text import MISSING, fmt, md_table, run_label
+from .text import MISSING, fmt, md_table, run_label, short_commit
 from .weights import W_POS, W_TAU
 
 
@@ -173,16 +173,31 @@ def _media(out: Path) -> list[str]:
     return lines + [md_table(["run", "exported policy", "GIF"], rows)]
 
 
-def _short(commit: str) -> str:
-    """The page quotes short hashes; runs.md, the provenance, keeps them whole."""
-    return commit[:7] + ("-dirty" if commit.endswith("-dirty") else "")
-
-
 def report_command(runs_root: Path, out: Path, legacy_root: Path | None = None, scale: str = "paper") -> str:
     """The command line that makes the report from these arguments, as the pages name it."""
     return " ".join(["python -m experiments.report", f"--runs {runs_root}", f"--out {out}",
                      *([f"--legacy {legacy_root}"] if legacy_root is not None else []),
                      *([f"--scale {scale}"] if scale != "paper" else [])])
+
+
+def _scales(summaries: pd.DataFrame) -> list[str]:
+    return sorted({str(s) for s in summaries.get("scale", pd.Series(dtype=str)).dropna()})
+
+
+def _sizes(frame: pd.DataFrame, a: str, b: str, unit: str) -> str:
+    """'256 robots × 2000 iterations' from the distinct (a, b) pairs of frame's rows."""
+    if a not in frame or b not in frame:
+        return "n/a"
+    pairs = sorted({(int(x), float(y)) for x, y in frame[[a, b]].dropna().itertuples(index=False)})
+    return ", ".join(f"{x} robots × {y:g} {unit}" for x, y in pairs) or "n/a"
+
+
+def provenance(command: str, summaries: pd.DataFrame, metrics: pd.DataFrame) -> str:
+    """The line under each table file: the command, the scale and where each seed's commit is."""
+    return (f"Made by `{command}` from the run files; scale {', '.join(_scales(summaries)) or 'n/a'} (trainings of "
+            f"{_sizes(summaries, 'num_envs', 'iterations', 'iterations')}; evaluations of "
+            f"{_sizes(metrics, 'num_episodes', 'episode_s', 's')}). Each evaluation's training or eval seed and "
+            "commit: the per-seed table; every training session's commit: runs.md.")
 
 
 def write_runs_md(out: Path, command: str, summaries, metrics, fw) -> str:
@@ -206,7 +221,7 @@ def write_runs_md(out: Path, command: str, summaries, metrics, fw) -> str:
 
 def write_readme(out: Path, command: str, summaries, metrics, t3, t4, figures: dict, claims,
                  extra: pd.DataFrame | None = None, progress_md: str | None = None) -> str:
-    scales = sorted({str(s) for s in summaries.get("scale", pd.Series(dtype=str)).dropna()})
+    scales = _scales(summaries)
     seeds = sorted({int(s) for s in pd.concat([summaries.get("seed", pd.Series(dtype=int)),
                                                 metrics.get("seed", pd.Series(dtype=int))]).dropna()})
     commits = run_commits(summaries, metrics)
@@ -225,7 +240,7 @@ def write_readme(out: Path, command: str, summaries, metrics, t3, t4, figures: d
         "",
         f"- Scale(s): {', '.join(scales) or 'n/a'}; seeds run: {', '.join(map(str, seeds)) or 'n/a'}"
         + (" (which cell has which: the progress table above)." if progress_md else "."),
-        f"- Commits (every training session and evaluation): {', '.join(_short(c) for c in commits) or 'n/a'}"
+        f"- Commits (every training session and evaluation): {', '.join(short_commit(c) for c in commits) or 'n/a'}"
         + (" (`-dirty`: trained with uncommitted changes, whose diff the run's git/ folder under runs/ keeps)."
            if any("dirty" in c for c in commits) else "."),
         f"- Machine: {', '.join(map(str, run_cpus))} CPU cores (summary.json `cpu_count` of the trainings)."
@@ -244,7 +259,7 @@ def write_readme(out: Path, command: str, summaries, metrics, t3, t4, figures: d
         "",
         table3_markdown(t3, metrics),
         table4_markdown(t4, metrics),
-        *([extra_markdown(extra)] if extra is not None and not extra.empty else []),
+        *([extra_markdown(extra, metrics)] if extra is not None and not extra.empty else []),
         "## Physics sanity",
         "",
         sanity_markdown(metrics),

@@ -234,8 +234,9 @@ def seed_table(metrics: pd.DataFrame, task: str, terrain: str, controller: str,
                protocol: str = "none") -> pd.DataFrame:
     """One row per seed of one cell: unit (the seed), unit_kind ('seed' or 'eval seed'),
     the numeric metrics.json keys (mean over that seed's evaluations), n_evals, has_sanity
-    (every evaluation of the seed has sanity figures) and sanity_broken (union of broken bounds)."""
-    cols = ["unit", "unit_kind", "n_evals", "has_sanity", "sanity_broken"]
+    (every evaluation of the seed has sanity figures), sanity_broken (union of broken bounds) and
+    commits (those its evaluations ran at)."""
+    cols = ["unit", "unit_kind", "n_evals", "has_sanity", "sanity_broken", "commits"]
     if metrics.empty:
         return pd.DataFrame(columns=cols)
     m = metrics[(metrics.task == task) & (metrics.terrain == terrain)
@@ -252,7 +253,8 @@ def seed_table(metrics: pd.DataFrame, task: str, terrain: str, controller: str,
     for u, g in m.groupby(unit.to_numpy(), sort=True):
         row = {"unit": int(u), "unit_kind": kind, "n_evals": len(g),
                "has_sanity": bool(g["has_sanity"].all()),
-               "sanity_broken": sorted({b for lst in g["sanity_broken"] for b in lst})}
+               "sanity_broken": sorted({b for lst in g["sanity_broken"] for b in lst}),
+               "commits": sorted({str(c) for c in g["commit"].dropna()}) if "commit" in g else []}
         for k in g.columns:
             if k in cols or k in ("seed", "task", "terrain", "controller", "eval_seed"):
                 continue

@@ -16,7 +16,7 @@ import pandas as pd
 from . import marks
 from .runs import TERRAINS, seed_table, seed_values
 from .stats import t_interval
-from .text import MISSING, NOT_RUN, fmt, fmt_ci, md_table, run_label
+from .text import MISSING, NOT_RUN, fmt, fmt_ci, md_table, run_label, short_commit
 
 # The paper's Table III (velocity tracking) and Table IV (dash); units not stated there.
 PAPER_T3 = {
@@ -134,25 +134,39 @@ def make_extra_table(metrics: pd.DataFrame) -> pd.DataFrame:
     protocol: one row per (task, terrain, controller) with the cells of ``cell``."""
     if metrics.empty:
         return pd.DataFrame()
-    m = metrics[metrics.protocol == "none"]
-    found = sorted({(r.task, r.terrain, r.controller) for r in m.itertuples()})
-    rows = [{"run": run_label(*k), **cell(metrics, *k, EXTRA_KEYS, "c")} for k in found if not _in_paper_tables(*k)]
+    rows = [{"run": run_label(*k), **cell(metrics, *k, EXTRA_KEYS, "c")} for k in _extra_cells(metrics)]
     return pd.DataFrame(rows).set_index("run") if rows else pd.DataFrame()
 
 
-def extra_markdown(t: pd.DataFrame) -> str:
+def _extra_cells(metrics: pd.DataFrame) -> list[tuple[str, str, str]]:
+    """(task, terrain, controller) of every plain-protocol cell outside the paper's tables."""
+    m = metrics[metrics.protocol == "none"]
+    return [k for k in sorted({(r.task, r.terrain, r.controller) for r in m.itertuples()})
+            if not _in_paper_tables(*k)]
+
+
+def seeds_extra(metrics: pd.DataFrame) -> pd.DataFrame:
+    parts = [make_seed_table(metrics, t, (g,), (c,), EXTRA_KEYS) for t, g, c in _extra_cells(metrics)]
+    return pd.concat(parts, ignore_index=True) if parts else pd.DataFrame()
+
+
+def extra_markdown(t: pd.DataFrame, metrics: pd.DataFrame | None = None) -> str:
     if t.empty:
         return ""
     rows = [[run, _v(r, "c", "return", 2) + _mark(r, "c"), _v(r, "c", "fall_rate"), _v(r, "c", "real_speed"),
              _v(r, "c", "mean_vx"), _v(r, "c", "vx_rmse"), fmt(r["c_seeds"]), fmt(r["c_sanity"])]
             for run, r in t.to_dict("index").items()]
-    return ("Beyond the paper's tables (no paper numbers to compare): other controllers, same protocol\n\n"
+    text = ("Beyond the paper's tables (no paper numbers to compare): other controllers, same protocol\n\n"
             + md_table(["run", "return", "fall rate", "real speed [m/s]", "mean vx [m/s]", "vx RMSE [m/s]",
-                        "seeds", "sanity"], rows) + "\n")
+                        "seeds", "sanity"], rows))
+    if metrics is not None:
+        text += "\nPer seed\n\n" + seeds_markdown(seeds_extra(metrics), EXTRA_KEYS)
+    return text + "\n"
 
 
 def make_seed_table(metrics: pd.DataFrame, task: str, terrains, controllers, keys) -> pd.DataFrame:
-    """One row per (terrain, controller, seed) that was run: seed kind and number, each key, sanity."""
+    """One row per (terrain, controller, seed) that was run: seed kind and number, each key, sanity
+    and the commit its evaluation ran at."""
     rows = []
     for terrain in terrains:
         for c in controllers:
@@ -164,8 +178,9 @@ def make_seed_table(metrics: pd.DataFrame, task: str, terrains, controllers, key
                     row[col] = MISSING if key in SANITY_KEYS and not np.isfinite(v) else v
                 one = st[st.unit == r["unit"]]
                 row["sanity"] = marks.sanity_cell(one)
+                row["commit"] = ", ".join(short_commit(c) for c in r["commits"]) or MISSING
                 rows.append(row)
-    cols = ["terrain", "controller", "seed_kind", "seed", *[c for c, _ in keys], "sanity"]
+    cols = ["terrain", "controller", "seed_kind", "seed", *[c for c, _ in keys], "sanity", "commit"]
     return pd.DataFrame(rows, columns=cols)
 
 
@@ -200,9 +215,9 @@ def seeds_markdown(seeds: pd.DataFrame, keys) -> str:
     if seeds.empty:
         return "Per seed: nothing run.\n"
     rows = [[r["terrain"], r["controller"], f"{r['seed_kind']} {r['seed']}",
-             *[fmt(r[col], 2 if col == "return" else 3) for col, _ in keys], r["sanity"]]
+             *[fmt(r[col], 2 if col == "return" else 3) for col, _ in keys], r["sanity"], r["commit"]]
             for r in seeds.to_dict("records")]
-    return md_table(["terrain", "controller", "seed", *[NAMES[c] for c, _ in keys], "sanity"], rows)
+    return md_table(["terrain", "controller", "seed", *[NAMES[c] for c, _ in keys], "sanity", "commit"], rows)
 
 
 def table3_markdown(t3: pd.DataFrame, metrics: pd.DataFrame | None = None) -> str:
@@ -254,9 +269,10 @@ def table4_markdown(t4: pd.DataFrame, metrics: pd.DataFrame | None = None) -> st
     return text + "\n" + CI_NOTE + "\n"
 
 
-def write_table(t: pd.DataFrame, md: str, stem: Path, seeds: pd.DataFrame | None = None) -> None:
-    """stem.csv, stem.md and (with seeds) stem_seeds.csv."""
+def write_table(t: pd.DataFrame, md: str, stem: Path, seeds: pd.DataFrame | None = None,
+                provenance: str = "") -> None:
+    """stem.csv, stem.md (with the provenance line under it) and (with seeds) stem_seeds.csv."""
     t.to_csv(stem.with_suffix(".csv"), na_rep="n/a")
-    stem.with_suffix(".md").write_text(md)
+    stem.with_suffix(".md").write_text(md + (f"\n{provenance}\n" if provenance else ""))
     if seeds is not None:
         seeds.to_csv(stem.with_name(stem.name + "_seeds.csv"), index=False, na_rep="n/a")

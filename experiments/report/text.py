@@ -33,5 +33,10 @@ def md_table(header: list[str], rows: list[list[str]]) -> str:
     return "\n".join(lines) + "\n"
 
 
+def short_commit(commit: str) -> str:
+    """The pages quote short hashes; runs.md, the provenance, keeps them whole."""
+    return commit[:7] + ("-dirty" if commit.endswith("-dirty") else "")
+
+
 def run_label(task: str, terrain: str, controller: str) -> str:
     return f"{task} / {terrain} / {controller}"
