@@ -281,3 +281,17 @@ def test_the_mpc_seeds_are_its_evaluation_seeds(tmp_path):
     assert t3.loc["flat", "mpc_seeds"] == 3 and t3.loc["flat", "mpc_return_ci95"] == pytest.approx(2.484, abs=1e-3)
     assert t3.loc["flat", "proposed_seeds"] == 1 and t3.loc["flat", "proposed_return"] == pytest.approx(51.0)
     assert "| flat | mpc | eval seed 7 | 55.00 |" in R.table3_markdown(t3, m)
+
+
+def test_each_seed_row_names_the_commits_its_evaluations_ran_at(tmp_path):
+    root = tmp_path / "runs"
+    _eval(root, "velocity_flat_joint_pd", 1, "none", mean_return=57.0,
+          commit="49597f41aff617a32e28c4ba8da255131fe2a826")
+    _eval(root, "velocity_flat_joint_pd", 2, "none", mean_return=55.0, commit="2cd72632b70ff9de-dirty")
+    out = tmp_path / "results"
+    R.build(root, out)
+    seeds = pd.read_csv(out / "table_extra_seeds.csv").set_index("seed")
+    assert seeds.loc[1, "commit"] == "49597f4" and seeds.loc[2, "commit"] == "2cd7263-dirty"
+    md = (out / "table_extra.md").read_text()
+    assert "| flat | joint_pd | seed 1 | 57.00 |" in md and md.splitlines()[-1].startswith(
+        f"Made by `python -m experiments.report --runs {root} --out {out}` from the run files;")
