@@ -39,14 +39,14 @@ CAUSES = {
 
 
 def _of_cell(metrics: pd.DataFrame, cell: tuple[str, str, str]) -> tuple[pd.DataFrame, str]:
-    """(the rows the comparison uses, which ones): seed 1 of a trained cell; every evaluation
-    seed of the MPC, which has no training seed."""
+    """(the rows the comparison uses, which ones): seed 1 of a trained cell (named by the table's
+    preamble, so ''); every evaluation seed of the MPC, which has no training seed."""
     st = seed_table(metrics, *cell)
     if st.empty:
         return st, ""
     if st["unit_kind"].iloc[0] == "eval seed":
         return st, (f"mean of {len(st)} eval seeds" if len(st) > 1 else f"eval seed {int(st['unit'].iloc[0])}")
-    return st[st["unit"] == 1], "seed 1"
+    return st[st["unit"] == 1], ""
 
 
 def _summary(st: pd.DataFrame, which: str) -> str:
@@ -57,7 +57,7 @@ def _summary(st: pd.DataFrame, which: str) -> str:
     ret = st["mean_return"].mean()
     vx = st["mean_vx"].mean() if "mean_vx" in st else float("nan")
     falls = 100.0 * st["fall_rate"].mean()
-    tail = f"; {which}" if which and which != "seed 1" else ""
+    tail = f"; {which}" if which else ""
     if len(st) > 1:
         tail += f", {fmt(st['mean_return'].min(), 2)}-{fmt(st['mean_return'].max(), 2)}"
     return f"{fmt(ret, 2)}{marks.mark(st)} (vx {fmt(vx, 2)} m/s, {falls:.1f}% falls{tail})"
