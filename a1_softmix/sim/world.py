@@ -17,6 +17,7 @@ from a1_softmix.sim.state import FOOT_CONTACT_N, RobotState
 
 @dataclass
 class SimConfig:
+    engine: str = "pybullet"  # physics engine: pybullet (the paper tables) | mujoco (sim-to-sim, speed)
     dt: float = 0.0025  # physics step [s] (conf/env/default.yaml says why not 5 ms)
     decimation: int = 8  # physics steps per policy step (policy dt 0.02 s)
     spacing: float = 1.5  # distance between spawn points [m]

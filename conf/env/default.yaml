@@ -3,6 +3,9 @@ num_envs: 256
 num_workers: 2        # one per core; 0 steps the robots in the main process
 worker_timeout_s: 120.0
 sim:
+  # pybullet (default; the engine of the paper tables) or mujoco (the sim-to-sim check and a
+  # faster place to train). Part of a run's recorded physics: a run never resumes under another.
+  engine: pybullet
   # Physics step [s]. Not legged_gym's 5 ms: PhysX resolves contacts with offsets, Bullet does
   # not, and at 5 ms a dash policy ran 6.9 m/s of real ground with contact penetration p99
   # 4.0 cm; replayed at 2.5 ms it falls (p99 1.0 cm): a gait of the 5 ms artefacts
