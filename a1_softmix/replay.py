@@ -19,7 +19,7 @@ import numpy as np
 
 from a1_softmix.envs.batch import BatchSpec, RobotBatch, allocate, make_worlds
 from a1_softmix.sim.actuator import Actuator
-from a1_softmix.sim.world import World
+from a1_softmix.sim.world import World  # the protocol
 
 
 @dataclass

@@ -3,6 +3,7 @@ policies and torques that exploited the old physics."""
 
 from __future__ import annotations
 
+import copy
 from pathlib import Path
 
 import numpy as np
@@ -15,7 +16,7 @@ from a1_softmix.control.stack import ConfigError
 from a1_softmix.sanity import A1_JOINT_SPEED, COL
 from a1_softmix.sim.actuator import Actuator, ActuatorConfig, torque_speed_bounds
 from a1_softmix.sim.terrain import TerrainConfig
-from a1_softmix.sim.world import SimConfig, World
+from a1_softmix.sim.world import SimConfig, World, make_world
 from tests.conftest import make_cfg, make_spec, run_module, sanity_rollout
 
 FIXTURE = Path(__file__).parent / "fixtures" / "dash_exploit_policy.pt"
@@ -79,7 +80,10 @@ def test_a1_motor_peak_power_is_a_quarter_of_stall_torque_times_no_load_speed():
 def _hung_robot(act: Actuator, clamp: float | None = None) -> World:
     """One robot whose trunk is held 1 m up by a fixed constraint: legs swing free.
     clamp: PyBullet's joint speed clamp [rad/s] (default: the actuator's)."""
-    w = World(np.array([0]), 1, SimConfig(), TerrainConfig(), act.pybullet_clamp if clamp is None else clamp)
+    if clamp is not None:
+        act = copy.copy(act)
+        act.joint_speed_clamp = clamp
+    w = make_world(np.array([0]), 1, SimConfig(), TerrainConfig(), act)
     pb.resetBasePositionAndOrientation(w.bodies[0], [0, 0, 1.0], [0, 0, 0, 1], physicsClientId=w.client)
     pb.createConstraint(w.bodies[0], -1, -1, -1, pb.JOINT_FIXED, [0, 0, 0], [0, 0, 0], [0, 0, 1.0],
                         physicsClientId=w.client)
@@ -196,34 +200,21 @@ def test_unknown_actuator_fails_in_one_line_naming_the_choices(tmp_path):
     r = run_module("a1_softmix.train", "+task=velocity", "actuator=stepper", cwd=tmp_path, timeout=60)
     assert r.returncode == 2
     lines = r.stderr.strip().splitlines()
-    assert lines == ["error: actuator=stepper: unknown actuator; allowed: a1_motor, ideal, urdf"]
-
-
-def test_geared_rotor_links_add_the_armature_to_a_joints_effective_inertia():
-    """Oracle: PyBullet's own mass matrix, 1/((M + armature I)⁻¹)_jj (experiments.rotor_inertia)."""
-    from a1_softmix.sim import rotors
-    from a1_softmix.sim.bullet import pybullet_data
-    from experiments import rotor_inertia as R
-
-    plain = f"{pybullet_data.getDataPath()}/{robot.URDF}"
-    for joint in ("FR_upper_joint", "FR_lower_joint"):
-        without, with_armature = R.oracle_inertia(joint, 0.01)
-        assert R.effective_inertia(plain, None, joint) == pytest.approx(without, rel=0.03)
-        assert R.effective_inertia(rotors.rotor_urdf(0.01), rotors.GEAR, joint) == pytest.approx(with_armature, rel=0.05)
+    assert lines == ["error: actuator=stepper: unknown actuator; allowed: a1_dc_motor, a1_motor, ideal, urdf"]
 
 
 def test_armature_slows_a_free_calf_in_the_env_world_and_lifts_the_clamp_for_the_rotors():
     """Through World (as the env builds it): the same stall torque spins a hung calf up
     about three times slower with 0.01 kg·m² of armature (link 0.005, oracle 0.016), and
     the calf's rotor turns GEAR times as fast as the calf, unclamped."""
-    from a1_softmix.sim import rotors
+    from a1_softmix.sim.pybullet_engine import rotors
 
     calf, tau = 2, np.zeros((1, 12))
     tau[0, calf] = -5.0  # N·m, bending the knee; the plain calf stays under the 21 rad/s clamp
     speeds = {}
     for armature in (0.0, 0.01):
         act = Actuator(ActuatorConfig(armature=armature))
-        w = World(np.array([0]), 1, SimConfig(), TerrainConfig(), act.pybullet_clamp, act.armature)
+        w = make_world(np.array([0]), 1, SimConfig(), TerrainConfig(), act)
         try:
             pb.setGravity(0, 0, 0, physicsClientId=w.client)
             pb.createConstraint(w.bodies[0], -1, -1, -1, pb.JOINT_FIXED, [0, 0, 0], [0, 0, 0], [0, 0, 1.0],

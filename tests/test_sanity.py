@@ -11,7 +11,7 @@ from a1_softmix.sanity import (COL, ENERGY_TOL_J, FIELDS, Recorder, energy_exces
                                violations)
 from a1_softmix.sim.actuator import Actuator, ActuatorConfig
 from a1_softmix.sim.terrain import TerrainConfig
-from a1_softmix.sim.world import SimConfig, World
+from a1_softmix.sim.world import SimConfig, make_world
 
 DT = SimConfig().dt  # [s]
 DECIMATION = SimConfig().decimation
@@ -123,7 +123,7 @@ def test_off_curve_work_is_the_power_beyond_the_motor_curve_at_the_speed_reached
 
 def _motors_off_trace(z0: float, seconds: float):
     """Sanity rows (steps, F) of one robot released at trunk height z0 with zero torque."""
-    w = World(np.array([0]), 1, SimConfig(), TerrainConfig(), 21.0)
+    w = make_world(np.array([0]), 1, SimConfig(), TerrainConfig(), Actuator(ActuatorConfig()))
     w.reset_robots([0], [[0, 0, z0]], [[0, 0, 0, 1]], robot.DEFAULT_JOINT_POS[None])
     rec = Recorder(1, Actuator(ActuatorConfig()), DT)
     q, dq, rows = np.zeros((1, 12)), np.zeros((1, 12)), []
@@ -174,7 +174,7 @@ def test_energy_noise_of_a_robot_at_rest_is_far_below_the_audit_tolerance():
 def test_the_world_reports_the_depth_it_was_sunk_to_and_which_contacts_are_not_toes():
     """A robot lowered d below touching the ground (the gap from PyBullet's closest points):
     the deepest contact is d; at 2 cm the calves touch as well, and held there every toe pushes."""
-    w = World(np.array([0]), 1, SimConfig(), TerrainConfig(), 21.0)
+    w = make_world(np.array([0]), 1, SimConfig(), TerrainConfig(), Actuator(ActuatorConfig()))
     b, c = w.bodies[0], w.client
     rows = np.zeros((1, len(FIELDS)))
     try:

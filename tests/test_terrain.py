@@ -14,7 +14,9 @@ import pytest
 from a1_softmix import robot
 from a1_softmix.sim import terrain
 from a1_softmix.sim.terrain import TerrainConfig
-from a1_softmix.sim.world import SimConfig, World
+from a1_softmix.sim.actuator import Actuator, ActuatorConfig
+from a1_softmix.sim.pybullet_engine import ground
+from a1_softmix.sim.world import SimConfig, World, make_world
 
 NUDGE = 1e-7  # rays exactly on the far boundary vertices miss; move them inside
 
@@ -40,7 +42,7 @@ def _make_ray_visible(c: int, bodies: list[int]) -> None:
     # Ground parts have collision mask 2 (robots only), which rays (group 1) do not
     # match; widen the mask so rays see them. Geometry is untouched.
     for b in bodies:
-        pb.setCollisionFilterGroupMask(b, -1, terrain.GROUND_GROUP, -1, physicsClientId=c)
+        pb.setCollisionFilterGroupMask(b, -1, ground.GROUND_GROUP, -1, physicsClientId=c)
 
 
 def _grid_xy(n: int, grid: float) -> tuple[np.ndarray, np.ndarray]:
@@ -51,7 +53,7 @@ def _grid_xy(n: int, grid: float) -> tuple[np.ndarray, np.ndarray]:
 
 def test_heightfield_heights_match_pybullet_at_grid_points(client):
     cfg = TerrainConfig(uneven=True, margin=1.0, clip_to_plane=False)
-    bodies = terrain.build_ground(client, cfg, half_extent=1.0)
+    bodies = ground.build_ground(client, cfg, half_extent=1.0)
     h = terrain.heightfield_heights(cfg, 1.0 + cfg.margin)
     n = h.shape[0]
     assert h.shape == (21, 21)  # 2 ceil(2.0 / 0.2) + 1
@@ -83,7 +85,7 @@ def test_heightfield_is_the_same_for_the_same_seed_and_differs_for_another():
 
 def test_uneven_ground_with_plane_is_the_upper_of_heightfield_and_z0(client):
     cfg = TerrainConfig(uneven=True, margin=1.0)
-    bodies = terrain.build_ground(client, cfg, half_extent=1.0)
+    bodies = ground.build_ground(client, cfg, half_extent=1.0)
     assert len(bodies) == 2
     _make_ray_visible(client, bodies)
     h = terrain.heightfield_heights(cfg, 2.0)
@@ -94,7 +96,7 @@ def test_uneven_ground_with_plane_is_the_upper_of_heightfield_and_z0(client):
 def test_default_margin_heightfield_mapping_holds_on_a_large_grid(client):
     """The training-size field (margin 35 m): spot-check 2000 random grid points."""
     cfg = TerrainConfig(uneven=True, clip_to_plane=False)
-    bodies = terrain.build_ground(client, cfg, half_extent=2.25)
+    bodies = ground.build_ground(client, cfg, half_extent=2.25)
     h = terrain.heightfield_heights(cfg, 2.25 + cfg.margin)
     pb.removeBody(bodies[0], physicsClientId=client)
     _make_ray_visible(client, bodies[1:])
@@ -106,7 +108,7 @@ def test_default_margin_heightfield_mapping_holds_on_a_large_grid(client):
 
 @pytest.mark.parametrize("uneven", [False, True])
 def test_ground_friction_is_ten_and_restitution_zero(client, uneven):
-    bodies = terrain.build_ground(client, TerrainConfig(uneven=uneven, margin=1.0), half_extent=1.0)
+    bodies = ground.build_ground(client, TerrainConfig(uneven=uneven, margin=1.0), half_extent=1.0)
     assert len(bodies) == (2 if uneven else 1)
     for b in bodies:
         info = pb.getDynamicsInfo(b, -1, physicsClientId=client)
@@ -117,7 +119,7 @@ def test_ground_friction_is_ten_and_restitution_zero(client, uneven):
 
 
 def test_flat_ground_top_is_at_z0(client):
-    bodies = terrain.build_ground(client, TerrainConfig(), half_extent=1.0)
+    bodies = ground.build_ground(client, TerrainConfig(), half_extent=1.0)
     _make_ray_visible(client, bodies)
     x, y = np.array([0.0, 3.0, -7.5]), np.array([0.0, -2.0, 11.0])
     np.testing.assert_allclose(_ray_heights(client, x, y), 0.0, atol=1e-9)
@@ -135,7 +137,7 @@ def _stand(world: World, steps: int) -> None:
 
 
 def test_two_robots_at_the_same_spot_do_not_collide_but_stand_on_the_ground():
-    w = World(np.array([0, 1]), 2, SimConfig(spacing=0.0), TerrainConfig())
+    w = make_world(np.array([0, 1]), 2, SimConfig(spacing=0.0), TerrainConfig(), Actuator(ActuatorConfig(name="ideal", effort_limit=[20.0, 55.0, 55.0], velocity_limit=[100.0, 100.0, 100.0], saturation_effort=None)))
     try:
         np.testing.assert_array_equal(w.spawn[0], w.spawn[1])
         pos = np.tile([0.0, 0.0, robot.STANDING_HEIGHT], (2, 1))
@@ -163,7 +165,7 @@ def test_two_robots_at_the_same_spot_do_not_collide_but_stand_on_the_ground():
 
 def test_clipped_heightfield_never_dips_below_the_plane(client):
     cfg = TerrainConfig(uneven=True, margin=1.0)
-    bodies = terrain.build_ground(client, cfg, half_extent=1.0)
+    bodies = ground.build_ground(client, cfg, half_extent=1.0)
     raw = terrain.heightfield_heights(cfg, 1.0 + cfg.margin)
     pb.removeBody(bodies[0], physicsClientId=client)  # look at the heightfield alone
     _make_ray_visible(client, bodies[1:])

@@ -17,7 +17,7 @@ from a1_softmix.rotations import rotate_inverse, yaw_quat
 from a1_softmix.sim.actuator import Actuator, ActuatorConfig
 from a1_softmix.sim.state import RobotState
 from a1_softmix.sim.terrain import TerrainConfig
-from a1_softmix.sim.world import SimConfig, World
+from a1_softmix.sim.world import SimConfig, World, make_world
 from a1_softmix.tasks.rewards import RewardInputs
 from a1_softmix.tasks.task import Task, TaskConfig
 
@@ -72,11 +72,12 @@ def buffer_spec(spec: BatchSpec) -> dict[str, tuple[tuple, np.dtype]]:
 
 
 def make_worlds(spec: BatchSpec, lo: int, hi: int, actuator: Actuator) -> list[tuple[World, slice]]:
-    """Robots lo:hi in worlds of ``sim.robots_per_world``, each with its slice of lo:hi; the
-    actuator sets PyBullet's joint speed clamp and the rotor inertia."""
+    """Robots lo:hi in worlds of ``sim.robots_per_world``, each with its slice of lo:hi, on the
+    engine ``sim.engine``; the actuator gives each engine its joint speed clamp and rotor
+    inertia."""
     ids, per = np.arange(lo, hi), max(1, spec.sim.robots_per_world)
-    return [(World(ids[a : a + per], spec.num_total, spec.sim, spec.terrain, actuator.pybullet_clamp,
-                   actuator.armature), slice(a, min(a + per, hi - lo)))
+    return [(make_world(ids[a : a + per], spec.num_total, spec.sim, spec.terrain, actuator),
+             slice(a, min(a + per, hi - lo)))
             for a in range(0, hi - lo, per)]
 
 
@@ -172,12 +173,13 @@ class RobotBatch:
         for _ in range(self.spec.sim.decimation):
             if self.stack.needs_base_state:
                 self._read_base()
-            tau = self.actuator.apply(self.stack.torque(st), st.dq)
-            self.tau_sq += np.einsum("ij,ij->i", tau, tau)
+            torque, damping = self.actuator.drive(self.stack.torque(st), st.dq)
             for w, sl in self.worlds:
-                w.apply_torques(tau[sl])
+                w.apply_torques(torque[sl], None if damping is None else damping[sl])
                 w.step()
                 w.read_joints(st.q[sl], st.dq[sl])
+            tau = self.actuator.applied(torque, damping, st.dq)
+            self.tau_sq += np.einsum("ij,ij->i", tau, tau)
             if rec is not None:
                 rec.substep(tau, st.dq)
         st.tau = tau

@@ -10,9 +10,20 @@ command to the effort limit):
 (Isaac Lab's DCMotor form): a motor gives its saturation torque at standstill, nothing
 at its no-load speed ω_max in the direction of motion, and keeps braking torque
 available against the motion. Without a curve (``saturation_effort: null``) the effort
-limit is a hard cap at every speed. PyBullet's own joint speed clamp (``maxJointVelocity``,
-100 rad/s unless set) is one value per robot, not per joint: it is set to the smallest
-velocity limit, so no joint passes its own (a joint with a higher limit is held lower).
+limit is a hard cap at every speed.
+
+Two options make the curve a DC motor's physics (conf/actuator/a1_dc_motor.yaml):
+- ``braking``: the curve goes on past the no-load speed, τ_max = τ_sat (1 - ω/ω_max) < 0
+  there (the back-EMF exceeds the drive voltage and the current reverses), instead of
+  stopping at 0;
+- ``curve_speed: end``: on the sloped part of the curve the motor is a constant torque
+  ±τ_sat plus a back-EMF damping b = τ_sat/ω_max that the engine integrates implicitly
+  over the substep, so the torque is on the curve at the speed the joint ends the substep
+  with; ``start`` (the a1_motor option) takes the curve at the substep's start speed.
+
+Each engine holds every joint at ``joint_speed_clamp`` (PyBullet natively, MuJoCo by
+emulation): the smallest velocity limit without rotor inertia, as PyBullet's one
+maxJointVelocity per robot did for the tables; with rotor inertia only a safety bound.
 """
 
 from __future__ import annotations
@@ -24,7 +35,6 @@ import numpy as np
 
 from a1_softmix import robot
 from a1_softmix.control.stack import ConfigError
-from a1_softmix.sim.rotors import ROTOR_CLAMP
 
 
 @dataclass
@@ -36,9 +46,19 @@ class ActuatorConfig:
     velocity_limit: list = field(default_factory=lambda: [21.0, 21.0, 21.0])  # ω_max [rad/s]
     # τ_sat [N·m]: the DC-motor curve's stall torque; null: no curve, a hard cap
     saturation_effort: Optional[list] = field(default_factory=lambda: [33.5, 33.5, 33.5])
-    # [kg·m²] reflected rotor inertia of every joint, as geared rotor links (sim/rotors.py);
-    # 0: none, as in the URDF
+    # [kg·m²] reflected rotor inertia of every joint (MuJoCo's joint armature, PyBullet's geared
+    # rotor links); 0: none, as in the URDF
     armature: float = 0.0
+    braking: bool = False  # the curve goes on past the no-load speed (module docstring)
+    curve_speed: str = "start"  # start | end: the speed the curve is taken at (module docstring)
+    # [rad/s] every engine's joint speed clamp; null: derived (module docstring)
+    joint_speed_clamp: Optional[float] = None
+
+
+CURVE_SPEEDS = ("start", "end")
+# A bound far above any A1 motor's no-load speed (PyBullet's default maxJointVelocity): the
+# clamp of a model with rotor inertia, where the motor curve, not a clamp, limits the legs.
+SAFETY_JOINT_SPEED = 100.0  # [rad/s]
 
 
 def _per_joint(key: str, values) -> np.ndarray:
@@ -64,6 +84,19 @@ class Actuator:
         self.armature = float(cfg.armature)
         if not (np.isfinite(self.armature) and self.armature >= 0):
             raise ConfigError(f"actuator.armature={cfg.armature}: must be finite and >= 0 [kg·m²]; 0 is none")
+        self.braking = bool(getattr(cfg, "braking", False))
+        self.curve_speed = getattr(cfg, "curve_speed", "start")
+        if self.curve_speed not in CURVE_SPEEDS:
+            raise ConfigError(f"actuator.curve_speed={self.curve_speed}: allowed values are {', '.join(CURVE_SPEEDS)}")
+        if self.curve_speed == "end" and self.saturation is None:
+            raise ConfigError("actuator.curve_speed=end: needs a curve (actuator.saturation_effort)")
+        clamp = getattr(cfg, "joint_speed_clamp", None)
+        if clamp is not None and not (np.isfinite(clamp) and clamp > self.velocity_limit.max()):
+            raise ConfigError(f"actuator.joint_speed_clamp={clamp}: must be null or a finite speed [rad/s] "
+                              f"above every velocity_limit ({self.velocity_limit.max()})")
+        if clamp is None:
+            clamp = SAFETY_JOINT_SPEED if self.armature > 0 else float(self.velocity_limit.min())
+        self.joint_speed_clamp = float(clamp)
 
     @property
     def peak_power(self) -> np.ndarray:
@@ -77,28 +110,43 @@ class Actuator:
         sat = self.saturation
         return np.where(lim >= 0.5 * sat, 0.25 * sat * vmax, lim * vmax * (1.0 - lim / sat))
 
-    @property
-    def pybullet_clamp(self) -> float:
-        """[rad/s] the one joint speed clamp PyBullet keeps per robot: the smallest limit; with
-        rotors, one they pass unclamped (they turn GEAR times as fast as their joints), so the
-        motor curve alone then limits the legs."""
-        if self.armature > 0:
-            return ROTOR_CLAMP
-        return float(self.velocity_limit.min())
+    def _bounds(self, dq):
+        return torque_speed_bounds(dq, self.saturation, self.velocity_limit, self.effort_limit, self.braking)
 
     def apply(self, tau: np.ndarray, dq: np.ndarray) -> np.ndarray:
         """Commanded torque (n, 12) [N·m] at joint speeds dq (n, 12) [rad/s] -> applied torque."""
         if self.saturation is None:
             return tau
-        lo, hi = torque_speed_bounds(dq, self.saturation, self.velocity_limit, self.effort_limit)
+        lo, hi = self._bounds(dq)
         return np.clip(tau, lo, hi)
+
+    def drive(self, tau: np.ndarray, dq: np.ndarray) -> tuple[np.ndarray, np.ndarray | None]:
+        """What the engine applies over one substep for commanded torque tau (n, 12) [N·m] at
+        start speeds dq (n, 12) [rad/s]: (torque (n, 12) [N·m], damping (n, 12) [N·m·s/rad] or
+        None). The joint's torque over the substep is torque - damping · ω_end."""
+        if self.curve_speed == "start":
+            return self.apply(tau, dq), None
+        sat, vmax, lim = self.saturation, self.velocity_limit, self.effort_limit
+        lo, hi = self._bounds(dq)
+        b = sat / vmax  # back-EMF damping [N·m·s/rad]
+        # on the sloped part of a bound (not on the effort cap), the bound is ±τ_sat - b ω
+        up = (tau >= hi) & (hi < lim)
+        down = (tau <= lo) & (lo > -lim)
+        torque = np.where(up, sat, np.where(down, -sat, np.clip(tau, lo, hi)))
+        damping = np.where(up | down, b, 0.0)
+        return torque, damping
+
+    def applied(self, torque: np.ndarray, damping: np.ndarray | None, dq_end: np.ndarray) -> np.ndarray:
+        """(n, 12) [N·m] the torque the joints felt over the substep, given ``drive``'s output
+        and the speeds dq_end (n, 12) the substep ended with."""
+        return torque if damping is None else torque - damping * dq_end
 
     def power_envelope(self, dq: np.ndarray) -> np.ndarray:
         """(n, 12) [W] the most positive mechanical power each motor can give at speed dq:
         τ_max(ω) ω turning forward, τ_min(ω) ω backward (never below 0)."""
         if self.saturation is None:
             return self.effort_limit * np.abs(dq)
-        lo, hi = torque_speed_bounds(dq, self.saturation, self.velocity_limit, self.effort_limit)
+        lo, hi = self._bounds(dq)
         return np.maximum(np.where(dq >= 0.0, hi, lo) * dq, 0.0)
 
     def summary(self) -> dict:
@@ -110,15 +158,20 @@ class Actuator:
             "velocity_limit": self.velocity_limit[per_leg].tolist(),
             "saturation_effort": None if self.saturation is None else self.saturation[per_leg].tolist(),
             "armature": self.armature,
+            "braking": self.braking,
+            "curve_speed": self.curve_speed,
+            "joint_speed_clamp": self.joint_speed_clamp,
         }
 
 
-def torque_speed_bounds(dq, saturation, velocity_limit, effort_limit):
+def torque_speed_bounds(dq, saturation, velocity_limit, effort_limit, braking: bool = False):
     """(τ_min, τ_max) [N·m] of a DC motor at speed dq [rad/s]; all arrays broadcast.
 
-    Pure function of the module docstring's curve.
+    Pure function of the module docstring's curve; with ``braking`` the bounds go on past
+    the no-load speed (down to the effort limit) instead of stopping at 0.
     """
     ratio = dq / velocity_limit
-    hi = np.clip(saturation * (1.0 - ratio), 0.0, effort_limit)
-    lo = np.clip(saturation * (-1.0 - ratio), -effort_limit, 0.0)
+    floor = -effort_limit if braking else 0.0
+    hi = np.clip(saturation * (1.0 - ratio), floor, effort_limit)
+    lo = np.clip(saturation * (-1.0 - ratio), -effort_limit, -floor)
     return lo, hi

@@ -1,18 +1,39 @@
-"""One PyBullet world (a DIRECT client) holding many A1 robots on one ground."""
+"""The World protocol: what the rest of a1_softmix may ask of a physics engine.
+
+A World holds robots ``global_ids`` of a population of ``num_total`` on one ground. Arrays
+are indexed by the robot's position in ``global_ids``, joints in robot joint order
+(robot.JOINT_NAMES), velocities in world axes, the base at the trunk's centre of mass in its
+principal inertia axes (PyBullet's convention), quaternions x y z w. Each engine lives in its
+own subpackage (pybullet_engine, mujoco_engine) and is picked by ``env.sim.engine``; nothing
+outside a1_softmix/sim/ imports an engine.
+"""
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+import importlib
+from dataclasses import dataclass, field
+from typing import Protocol
 
 import numpy as np
-from a1_softmix.sim.bullet import pb, pybullet_data
 
-from a1_softmix import robot
-from a1_softmix.rotations import rotate_inverse
-from a1_softmix.sanity import COL
-from a1_softmix.sim import rotors
-from a1_softmix.sim import terrain as terrain_mod
-from a1_softmix.sim.state import FOOT_CONTACT_N, RobotState
+from a1_softmix.sim.state import RobotState
+
+# engine name -> "module:class" of its World; an engine is added here and in its subpackage
+ENGINES = {
+    "pybullet": "a1_softmix.sim.pybullet_engine.world:PyBulletWorld",
+    "mujoco": "a1_softmix.sim.mujoco_engine.world:MujocoWorld",
+}
+
+
+@dataclass
+class MujocoConfig:
+    """MuJoCo's contact and solver settings (conf/env/default.yaml names the measurement behind
+    each)."""
+
+    cone: str = "elliptic"  # elliptic | pyramidal
+    impratio: float = 1.0
+    solref_timeconst: float = 0.005  # contact time constant [s]
+    iterations: int = 100  # Newton solver iterations (it stops early once converged)
 
 
 @dataclass
@@ -21,20 +42,51 @@ class SimConfig:
     dt: float = 0.0025  # physics step [s] (conf/env/default.yaml says why not 5 ms)
     decimation: int = 8  # physics steps per policy step (policy dt 0.02 s)
     spacing: float = 1.5  # distance between spawn points [m]
-    robots_per_world: int = 16  # larger worlds slow PyBullet down (measured: 64 -> 0.8x)
-    # 20 instead of PyBullet's 50: 1.1x faster on flat, 1.4x on uneven ground (measured with
-    # 32 robots), and a standing robot stays stable.
+    robots_per_world: int = 16  # larger PyBullet worlds are slower (conf/env/default.yaml)
+    # PyBullet's constraint solver iterations (conf/env/default.yaml says why 20)
     solver_iterations: int = 20
-    # The A1's visual meshes cost 20 MB and 0.35 s per robot and change no physics; only
-    # rendering (experiments/render.py) loads them.
+    # The A1's visual meshes change no physics; only rendering (experiments/render.py) loads them.
     visual_shapes: bool = False
-    # Bullet's implicit friction cone (PyBullet's default, enableConeFriction=1) lets a loaded
-    # toe slide: a dash policy's toes slid at 2.9 m/s under > 200 N with 0.93 N of friction
-    # per N of load, where Coulomb allows sliding only at μN (μ = 0.5 x 10 = 5 here), and it
-    # ran 8.3 m/s of real ground; on the pyramid approximation the same policy runs 3.75 m/s
-    # and those toes slip at 0.14 m/s (results/probes, experiments/toe_slip.py). False: the
-    # pyramid (two friction directions, each limited by μN).
+    # PyBullet's implicit friction cone lets loaded toes slide (conf/env/default.yaml); False:
+    # the pyramid approximation (two friction directions, each limited by μN).
     cone_friction: bool = False
+    mujoco: MujocoConfig = field(default_factory=MujocoConfig)
+
+
+class World(Protocol):
+    """One engine's world of robots (see the module docstring for the conventions)."""
+
+    engine: str
+    n: int
+    spawn: np.ndarray  # (n, 2) spawn point of each robot [m]
+
+    def reset_robots(self, idx, base_pos, base_quat, q, base_lin_vel=None, base_ang_vel=None) -> None:
+        """Place robots idx (k,) at base_pos (k,3) [m], base_quat (k,4), joints q (k,12) [rad]."""
+
+    def apply_torques(self, tau: np.ndarray, damping: np.ndarray | None = None) -> None:
+        """Joint torques (n, 12) [N·m] for the next step, and joint damping (n, 12)
+        [N·m·s/rad] to integrate over it (None: none)."""
+
+    def step(self) -> None:
+        """Advance every robot by one physics step."""
+
+    def read_joints(self, q: np.ndarray, dq: np.ndarray) -> None:
+        """Fill q, dq (n, 12) in place [rad, rad/s]."""
+
+    def read_base(self, state: RobotState, sl: slice) -> None:
+        """Fill base_pos, base_quat, base_lin_vel, base_ang_vel of state[sl]."""
+
+    def read_contacts(self, foot_force: np.ndarray, trunk_contact: np.ndarray) -> None:
+        """Fill foot_force (n, 4, 3) [N, world axes, on the robot] and trunk_contact (n,)."""
+
+    def read_sanity(self, rows: np.ndarray) -> None:
+        """Fill the columns of sanity.FIELDS the world knows, rows (n, F)."""
+
+    def mass_matrix(self, i: int = 0) -> np.ndarray:
+        """(12, 12) joint-space mass matrix of robot i [kg·m²], rotor inertia included."""
+
+    def close(self) -> None:
+        """Free the engine's resources."""
 
 
 def spawn_xy(global_ids: np.ndarray, num_total: int, spacing: float) -> np.ndarray:
@@ -49,213 +101,31 @@ def spawn_xy(global_ids: np.ndarray, num_total: int, spacing: float) -> np.ndarr
     return (grid - 0.5 * (cols - 1)) * spacing
 
 
-class World:
-    """Robots ``global_ids`` of ``num_total`` in one PyBullet client.
-
-    Every method works on all robots of the world at once; arrays are indexed by the
-    robot's position in ``global_ids``.
-    """
-
-    def __init__(
-        self,
-        global_ids: np.ndarray,
-        num_total: int,
-        sim: SimConfig,
-        terrain: terrain_mod.TerrainConfig,
-        max_joint_speed: float | None = None,
-        armature: float = 0.0,
-    ):
-        """max_joint_speed [rad/s]: PyBullet's joint speed clamp (maxJointVelocity); None keeps
-        its default of 100 rad/s. Bullet keeps one such value per multibody: it clamps every
-        joint of the robot, and each component of the trunk's linear [m/s] and angular
-        [rad/s] velocity, at it (an A1's trunk reaches neither 21 m/s nor 21 rad/s).
-        armature [kg·m²]: motor rotor inertia per joint, as geared rotor links (sim/rotors.py);
-        0: the URDF as it is."""
-        self.n = len(global_ids)
-        self.client = pb.connect(pb.DIRECT)
-        c = self.client
-        pb.setAdditionalSearchPath(pybullet_data.getDataPath(), physicsClientId=c)
-        pb.setGravity(0, 0, -robot.GRAVITY, physicsClientId=c)
-        pb.setPhysicsEngineParameter(
-            fixedTimeStep=sim.dt,
-            numSolverIterations=sim.solver_iterations,
-            # A residual-based early exit couples the robots of one world (it stops on
-            # the world's total residual); always iterate fully so each robot's physics
-            # is the same whichever world holds it.
-            solverResidualThreshold=0.0,
-            deterministicOverlappingPairs=1,
-            enableConeFriction=int(sim.cone_friction),
-            physicsClientId=c,
-        )
-        self.spawn = spawn_xy(global_ids, num_total, sim.spacing)
-        half = 0.5 * spacing_extent(num_total, sim.spacing)
-        self.ground = terrain_mod.build_ground(c, terrain, half)
-        self.bodies: list[int] = []
-        urdf = rotors.rotor_urdf(float(armature)) if armature > 0 else robot.URDF
-        for xy in self.spawn:
-            b = pb.loadURDF(
-                urdf,
-                [xy[0], xy[1], robot.STANDING_HEIGHT],
-                flags=pb.URDF_USE_INERTIA_FROM_FILE | (0 if sim.visual_shapes else pb.URDF_IGNORE_VISUAL_SHAPES),
-                physicsClientId=c,
-            )
-            self.bodies.append(b)
-        self._find_ids(self.bodies[0])
-        for b in self.bodies:
-            for link in range(-1, pb.getNumJoints(b, physicsClientId=c)):
-                pb.setCollisionFilterGroupMask(
-                    b, link, terrain_mod.ROBOT_GROUP, terrain_mod.ROBOT_MASK, physicsClientId=c
-                )
-            if max_joint_speed is not None:
-                pb.changeDynamics(b, -1, maxJointVelocity=float(max_joint_speed), physicsClientId=c)
-            if armature > 0:
-                rotors.gear_rotors(c, b)
-            # Disable the default velocity motors so torque control is pure.
-            pb.setJointMotorControlArray(
-                b, self.joint_ids, pb.VELOCITY_CONTROL, forces=[0.0] * 12, physicsClientId=c
-            )
-
-    def _find_ids(self, body: int) -> None:
-        names = {}
-        for j in range(pb.getNumJoints(body, physicsClientId=self.client)):
-            info = pb.getJointInfo(body, j, physicsClientId=self.client)
-            names[info[1].decode()] = j
-            names[info[12].decode()] = j  # child link name -> link index
-        self.joint_ids = [names[n] for n in robot.JOINT_NAMES]
-        self.toe_ids = [names[n] for n in robot.TOE_LINK_NAMES]
-        self._toe_slot = {link: i for i, link in enumerate(self.toe_ids)}
-
-    # --- writing -------------------------------------------------------------------
-    def reset_robots(self, idx, base_pos, base_quat, q, base_lin_vel=None, base_ang_vel=None):
-        """Place robots ``idx`` (k,) at base_pos (k,3) [m], base_quat (k,4), joints q (k,12)."""
-        c = self.client
-        for k, i in enumerate(idx):
-            b = self.bodies[i]
-            pb.resetBasePositionAndOrientation(b, base_pos[k], base_quat[k], physicsClientId=c)
-            lin = [0, 0, 0] if base_lin_vel is None else base_lin_vel[k]
-            ang = [0, 0, 0] if base_ang_vel is None else base_ang_vel[k]
-            pb.resetBaseVelocity(b, lin, ang, physicsClientId=c)
-            pb.resetJointStatesMultiDof(
-                b,
-                self.joint_ids,
-                targetValues=[[v] for v in q[k]],
-                targetVelocities=[[0.0]] * 12,
-                physicsClientId=c,
-            )
-
-    def apply_torques(self, tau: np.ndarray) -> None:
-        """tau: (n, 12) [N·m], already clipped to the limits."""
-        c, ids, mode = self.client, self.joint_ids, pb.TORQUE_CONTROL
-        for b, t in zip(self.bodies, tau.tolist()):
-            pb.setJointMotorControlArray(b, ids, mode, forces=t, physicsClientId=c)
-
-    def step(self) -> None:
-        pb.stepSimulation(physicsClientId=self.client)
-
-    # --- reading -------------------------------------------------------------------
-    def read_joints(self, q: np.ndarray, dq: np.ndarray) -> None:
-        """Fill q, dq (n, 12) in place [rad, rad/s]."""
-        c, ids = self.client, self.joint_ids
-        for i, b in enumerate(self.bodies):
-            js = pb.getJointStates(b, ids, physicsClientId=c)
-            q[i] = [s[0] for s in js]
-            dq[i] = [s[1] for s in js]
-
-    def read_base(self, state: RobotState, sl: slice) -> None:
-        """Fill the base pose and world-frame velocities of state[sl] (one row per body)."""
-        c = self.client
-        poses = [pb.getBasePositionAndOrientation(b, physicsClientId=c) for b in self.bodies]
-        vels = [pb.getBaseVelocity(b, physicsClientId=c) for b in self.bodies]
-        state.base_pos[sl] = [p for p, _ in poses]
-        state.base_quat[sl] = [q for _, q in poses]
-        state.base_lin_vel[sl] = [v for v, _ in vels]
-        state.base_ang_vel[sl] = [w for _, w in vels]
-
-    def read_contacts(self, foot_force: np.ndarray, trunk_contact: np.ndarray) -> None:
-        """Fill foot_force (n, 4, 3) [N, world axes] and trunk_contact (n,) bool in place."""
-        c, slot = self.client, self._toe_slot
-        foot_force[:] = 0.0
-        trunk_contact[:] = False
-        for i, b in enumerate(self.bodies):
-            toes = {}  # toe slot -> [fx, fy, fz]: plain floats, summed in numpy's order
-            for cp in pb.getContactPoints(bodyA=b, physicsClientId=c):
-                link = cp[3]
-                if link == -1:
-                    trunk_contact[i] = True
-                    continue
-                s = slot.get(link)
-                if s is None:
-                    continue
-                # Force on the robot: normal (on B, pointing to A) plus both frictions.
-                fn, n, f1, d1, f2, d2 = cp[9], cp[7], cp[10], cp[11], cp[12], cp[13]
-                acc = toes.setdefault(s, [0.0, 0.0, 0.0])
-                for k in range(3):
-                    acc[k] += fn * n[k] + f1 * d1[k] + f2 * d2[k]
-            for s, acc in toes.items():
-                foot_force[i, s] = acc
-
-    def read_sanity(self, rows: np.ndarray) -> None:
-        """Fill the per-step columns of ``sanity.FIELDS`` (rows: (n, F)) that the world knows.
-
-        Pose, mechanical energy (½ m v² + ½ ωᵀIω + m g z over the trunk and every link),
-        the deepest ground contact, the horizontal speed of each toe's contact point in
-        stance, and the ground contacts that are not on a toe. Evaluation only: it reads
-        every link's state, which training does not need.
-        """
-        c = self.client
-        if not hasattr(self, "_mass"):
-            links = range(-1, pb.getNumJoints(self.bodies[0], physicsClientId=c))
-            dyn = [pb.getDynamicsInfo(self.bodies[0], j, physicsClientId=c) for j in links]
-            self._mass = np.array([d[0] for d in dyn])  # (L,) [kg], trunk first
-            self._inertia = np.array([d[2] for d in dyn])  # (L, 3) principal [kg m²]
-            self._links = list(range(len(dyn) - 1))
-        toes = self._toe_slot
-        for i, b in enumerate(self.bodies):
-            pos, quat = pb.getBasePositionAndOrientation(b, physicsClientId=c)
-            lin, ang = pb.getBaseVelocity(b, physicsClientId=c)
-            # computeForwardKinematics: without it the link poses are a substep old
-            ls = pb.getLinkStates(b, self._links, computeLinkVelocity=1, computeForwardKinematics=1,
-                                  physicsClientId=c)
-            p = np.array([pos, *[s[0] for s in ls]])
-            q = np.array([quat, *[s[1] for s in ls]])
-            v = np.array([lin, *[s[6] for s in ls]])
-            w = np.array([ang, *[s[7] for s in ls]])
-            w_local = rotate_inverse(q, w)
-            rows[i, COL["energy"]] = float(
-                0.5 * (self._mass * (v**2).sum(1)).sum() + 0.5 * (self._inertia * w_local**2).sum()
-                + robot.GRAVITY * (self._mass * p[:, 2]).sum()
-            )
-            rows[i, COL["x"]], rows[i, COL["y"]] = pos[0], pos[1]
-            deepest, nontoe, toe_point, toe_push = 0.0, 0, {}, {}
-            cps = pb.getContactPoints(bodyA=b, physicsClientId=c)
-            for cp in cps:
-                deepest = min(deepest, cp[8])
-                link = cp[3]
-                if link in toes:
-                    toe_push[link] = toe_push.get(link, 0.0) + cp[9]
-                    if link not in toe_point or cp[8] < toe_point[link][8]:
-                        toe_point[link] = cp
-                else:
-                    nontoe += 1
-            slip, stance = 0.0, 0
-            for link, cp in toe_point.items():
-                if toe_push[link] <= FOOT_CONTACT_N:  # grazing, not standing on it
-                    continue
-                k = link + 1  # row of this link in p, v, w
-                vc = v[k] + np.cross(w[k], np.asarray(cp[5]) - p[k])  # contact point on the toe
-                slip += float(np.hypot(vc[0], vc[1]))
-                stance += 1
-            rows[i, COL["penetration"]] = -deepest
-            rows[i, COL["slip_sum"]] = slip
-            rows[i, COL["stance"]] = stance
-            rows[i, COL["contacts"]] = len(cps)
-            rows[i, COL["nontoe"]] = nontoe
-
-    def close(self) -> None:
-        if pb.isConnected(self.client):
-            pb.disconnect(self.client)
-
-
 def spacing_extent(num_total: int, spacing: float) -> float:
     """Side [m] of the square the spawn grid of ``num_total`` robots covers."""
     return (int(np.ceil(np.sqrt(num_total))) - 1) * spacing
+
+
+def check_engine(sim: SimConfig) -> None:
+    """Raise ConfigError naming env.sim.engine and the allowed values."""
+    from a1_softmix.control.stack import ConfigError
+
+    if sim.engine not in ENGINES:
+        raise ConfigError(f"env.sim.engine={sim.engine}: allowed values are {', '.join(ENGINES)}")
+    mj = sim.mujoco
+    if mj.cone not in ("elliptic", "pyramidal"):
+        raise ConfigError(f"env.sim.mujoco.cone={mj.cone}: allowed values are elliptic, pyramidal")
+    if not (mj.impratio >= 1.0 and mj.solref_timeconst > 0 and int(mj.iterations) >= 1):
+        raise ConfigError("env.sim.mujoco: impratio must be >= 1, solref_timeconst > 0 [s], iterations >= 1")
+
+
+def make_world(global_ids, num_total: int, sim: SimConfig, terrain, actuator) -> World:
+    """The World of ``sim.engine`` for robots ``global_ids``; ``actuator`` (sim/actuator.py)
+    tells the engine its rotor inertia and joint speed clamp."""
+    check_engine(sim)
+    ids = np.asarray(global_ids)
+    spawn = spawn_xy(ids, num_total, sim.spacing)
+    half = 0.5 * spacing_extent(num_total, sim.spacing)
+    module, name = ENGINES[sim.engine].split(":")
+    cls = getattr(importlib.import_module(module), name)
+    return cls(ids, num_total, sim, terrain, actuator, spawn, half)

@@ -18,3 +18,6 @@ saturation_effort: [33.5, 33.5, 33.5]   # stall torque of the curve [N·m]
 # policy trained on them runs 4.1 m/s by iteration 550 of 2000 (results/probes/README.md). `actuator.armature=0.01` turns them on;
 # PyBullet's joint clamp is then lifted (it would hold the rotors too), the curve limits the legs.
 armature: 0.0
+braking: false                          # the curve stops at 0 past the no-load speed
+curve_speed: start                      # the curve at the substep's start speed
+joint_speed_clamp: null                 # derived: the smallest velocity_limit (sim/actuator.py)

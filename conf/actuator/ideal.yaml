@@ -8,3 +8,6 @@ effort_limit: [20.0, 55.0, 55.0]        # hip, thigh, calf [N·m]
 velocity_limit: [100.0, 100.0, 100.0]   # PyBullet's default maxJointVelocity [rad/s]
 saturation_effort: null
 armature: 0.0                           # no rotor inertia (see a1_motor.yaml)
+braking: false                          # the curve stops at 0 past the no-load speed
+curve_speed: start                      # the curve at the substep's start speed
+joint_speed_clamp: null                 # derived: the smallest velocity_limit (sim/actuator.py)

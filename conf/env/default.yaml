@@ -21,6 +21,17 @@ sim:
   # 8.3 m/s on it, sim/world.py); false: the pyramid approximation, which holds them. Runs before
   # commit f5efd0c trained with true, at dt 0.005 (evaluate checkpoint=... replays them so).
   cone_friction: false
+  # MuJoCo's contacts, chosen so that a standing and a walking A1 sink and push as in PyBullet
+  # (shared/FACTS.md, "MuJoCo as a second engine"; tests/test_engines.py holds them together):
+  mujoco:
+    # MuJoCo's default pyramidal cone is regularised about 50x softer at mu = 5: a standing A1
+    # sank 10.5 cm and its toes carried 17.6 N of its 122 N; the elliptic cone holds it.
+    cone: elliptic
+    impratio: 1.0
+    # contact time constant: MuJoCo's default 0.02 s gave 4 cm penetration p99 walking; two
+    # physics steps (the smallest MuJoCo allows) gives PyBullet's 0.6-1.6 cm.
+    solref_timeconst: 0.005
+    iterations: 100     # Newton solver; it stops early once converged
 reset_noise:
   joint_pos: 0.05
   yaw: 0.2

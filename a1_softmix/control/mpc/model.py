@@ -40,8 +40,8 @@ def _quat_matrix(quat) -> np.ndarray:
 
 @lru_cache(maxsize=4)
 def _read_urdf(joint_pos: tuple[float, ...]) -> tuple[float, tuple, tuple, tuple]:
-    from a1_softmix.sim.bullet import pb
-    from a1_softmix.sim.bullet import pybullet_data
+    from a1_softmix.sim.pybullet_engine.bullet import pb
+    from a1_softmix.sim.pybullet_engine.bullet import pybullet_data
 
     cid = pb.connect(pb.DIRECT)
     try:

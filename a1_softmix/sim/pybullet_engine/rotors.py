@@ -8,7 +8,7 @@ joint by a gear constraint. ``tests/test_actuator.py`` checks the effective iner
 joint then shows against PyBullet's own mass matrix plus the armature.
 
 Cost: 12 more links and 12 constraints per robot, about 2.5 times the physics time
-(``python -m experiments.rotor_inertia``).
+(measured: results/probes/README.md).
 """
 
 from __future__ import annotations
@@ -19,13 +19,10 @@ import tempfile
 import xml.etree.ElementTree as ET
 
 from a1_softmix import robot
-from a1_softmix.sim.bullet import pb, pybullet_data
+from a1_softmix.sim.pybullet_engine.bullet import pb, pybullet_data
 
 GEAR = 9.0  # rotor turns per joint turn (the reflected inertia does not depend on it)
 ROTOR_MASS = 0.001  # [kg], as the URDF's own massless helper links
-# PyBullet clamps every coordinate of a multibody at one speed (maxJointVelocity): with
-# rotors it must pass GEAR times the fastest joint, so it no longer limits the legs.
-ROTOR_CLAMP = GEAR * 100.0  # [rad/s]
 
 
 def rotor_name(joint: str) -> str:

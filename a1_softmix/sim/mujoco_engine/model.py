@@ -1,0 +1,98 @@
+"""Build the MuJoCo model of one world: pybullet_data's a1/a1.urdf read by MuJoCo's own URDF
+parser, a free trunk joint, and the paper's ground (plane, or heightfield from
+``terrain.surface_heights``). No model file is written by hand.
+
+Contact choices (conf/env/default.yaml ``env.sim.mujoco`` names the measurement of each):
+- friction: PyBullet multiplies the two bodies' coefficients (toe 0.5 x ground 10 = 5),
+  MuJoCo takes the larger of the two geoms': every robot geom and the ground get the product;
+- the elliptic friction cone: MuJoCo's pyramidal cone is about 50x softer at mu = 5;
+- contact time constant ``solref_timeconst``: 2 physics steps gives PyBullet's penetration.
+Robots collide with the ground only (contype 2, conaffinity 0; ground 0, 2), as in PyBullet.
+"""
+
+from __future__ import annotations
+
+import functools
+import re
+
+import numpy as np
+
+from a1_softmix import robot
+from a1_softmix.sim import terrain as terrain_mod
+from a1_softmix.sim.urdf import urdf_path
+
+import mujoco
+
+ROBOT_CONTYPE, ROBOT_CONAFFINITY = 2, 0
+GROUND_CONTYPE, GROUND_CONAFFINITY = 0, 2
+PYBULLET_LINK_FRICTION = 0.5  # PyBullet's lateral friction of every A1 link (the URDF sets none)
+HFIELD_BASE = 0.1  # depth of the heightfield's solid base below its lowest point [m]
+
+
+@functools.lru_cache(maxsize=None)
+def _urdf_text() -> str:
+    text = open(urdf_path()).read()
+    text = re.sub(r"<visual>.*?</visual>", "", text, flags=re.S)  # meshes are for rendering only
+    # fusestatic off keeps the toe links as bodies; the URDF's inertias are taken as they are
+    compiler = '<mujoco><compiler fusestatic="false" discardvisual="true" inertiafromgeom="false"/></mujoco>'
+    return re.sub(r"(<robot[^>]*>)", r"\1" + compiler, text, count=1)
+
+
+def robot_spec() -> "mujoco.MjSpec":
+    """One A1 as an MjSpec: the URDF's bodies, joints, masses, inertias and collision shapes,
+    with a free joint on the trunk."""
+    spec = mujoco.MjSpec.from_string(_urdf_text())
+    spec.body("trunk").add_freejoint(name="base")
+    return spec
+
+
+def build_model(sim, terrain: terrain_mod.TerrainConfig, half_extent: float, armature: float):
+    """MjModel of one A1 on the ground of ``terrain``, with the solver settings of ``sim.mujoco``.
+
+    half_extent [m]: half the side of the square the robots spawn in; a heightfield covers it
+    plus ``terrain.margin``. armature [kg·m²]: rotor inertia added to every leg joint.
+    """
+    mj = sim.mujoco
+    spec = robot_spec()
+    opt = spec.option
+    opt.timestep = float(sim.dt)
+    opt.cone = mujoco.mjtCone.mjCONE_ELLIPTIC if mj.cone == "elliptic" else mujoco.mjtCone.mjCONE_PYRAMIDAL
+    opt.impratio = float(mj.impratio)
+    # implicitfast: the same as Euler when nothing is damped, and the motor's back-EMF
+    # (joint damping, sim/actuator.py) integrated implicitly when it is
+    opt.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
+    opt.solver = mujoco.mjtSolver.mjSOL_NEWTON
+    opt.iterations = int(mj.iterations)
+    opt.gravity = [0.0, 0.0, -robot.GRAVITY]
+    mu = float(terrain.friction) * PYBULLET_LINK_FRICTION
+    solref = [float(mj.solref_timeconst), 1.0]
+    for g in spec.geoms:
+        g.contype, g.conaffinity = ROBOT_CONTYPE, ROBOT_CONAFFINITY
+        g.condim = 3
+        g.friction = [mu, 0.0, 0.0]
+        g.solref = solref
+    for name in robot.JOINT_NAMES:
+        j = spec.joint(name)
+        j.armature = float(armature)
+    world = spec.worldbody
+    plane = world.add_geom(type=mujoco.mjtGeom.mjGEOM_PLANE, size=[0.0, 0.0, 1.0], pos=[0.0, 0.0, terrain.plane_z],
+                           name="ground_plane")
+    parts = [plane]
+    if terrain.uneven:
+        h = terrain_mod.surface_heights(terrain, half_extent + terrain.margin)
+        n = h.shape[0]
+        lo, hi = float(h.min()), float(h.max())
+        span = max(hi - lo, 1e-9)
+        radius = 0.5 * (n - 1) * terrain.grid
+        # rows are y and columns x, as in PyBullet's field (tests/test_terrain.py); MuJoCo
+        # stores elevations normalised to [0, 1] times size[2], above the geom's z
+        spec.add_hfield(name="ground_field", nrow=n, ncol=n, size=[radius, radius, span, HFIELD_BASE],
+                        userdata=((h - lo) / span).ravel(order="C").tolist())
+        parts.append(world.add_geom(type=mujoco.mjtGeom.mjGEOM_HFIELD, hfieldname="ground_field",
+                                    pos=[0.0, 0.0, lo], name="ground_field"))
+    for g in parts:
+        g.contype, g.conaffinity = GROUND_CONTYPE, GROUND_CONAFFINITY
+        g.condim = 3
+        g.friction = [mu, 0.0, 0.0]
+        g.solref = solref
+    return spec.compile()

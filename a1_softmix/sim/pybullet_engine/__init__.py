@@ -1,0 +1,1 @@
+"""PyBullet, the default engine and the engine of the paper tables."""
