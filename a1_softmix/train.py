@@ -55,7 +55,8 @@ def training_setup(cfg) -> dict:
     sim = cfg.env.sim
     return {"train": cfg.train.recipe, "actuator": cfg.actuator.name,
             "actuator.armature": float(cfg.actuator.get("armature", 0.0)), "env.sim.dt": float(sim.dt),
-            "env.sim.decimation": int(sim.decimation), "env.sim.cone_friction": bool(sim.cone_friction)}
+            "env.sim.decimation": int(sim.decimation), "env.sim.cone_friction": bool(sim.cone_friction),
+            "env.sim.engine": str(sim.engine)}
 
 
 def recorded_setup(record: dict | None) -> dict:
@@ -72,6 +73,7 @@ def recorded_setup(record: dict | None) -> dict:
     if setup["actuator"] is None:  # nothing recorded: the physics of before the actuator models
         setup.update({k: v for k, v in OLD_SETUP.items() if k != "train"})
     setup.setdefault("actuator.armature", 0.0)  # no run had rotors before the key existed
+    setup.setdefault("env.sim.engine", "pybullet")  # the only engine before the key existed
     return setup
 
 

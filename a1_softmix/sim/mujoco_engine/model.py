@@ -72,8 +72,15 @@ def build_model(sim, terrain: terrain_mod.TerrainConfig, half_extent: float, arm
         g.friction = [mu, 0.0, 0.0]
         g.solref = solref
     for name in robot.JOINT_NAMES:
-        j = spec.joint(name)
-        j.armature = float(armature)
+        spec.joint(name).armature = float(armature)
+    # Two actuators per leg joint, driven through ctrl: a torque motor (ctrl 0..11 = the torque
+    # [N·m]) and a damper whose force is -ctrl · ω (ctrl 12..23 = the damping [N·m·s/rad]),
+    # a velocity-affine gain that implicitfast integrates implicitly: a motor's back-EMF.
+    for name in robot.JOINT_NAMES:
+        spec.add_actuator(name=f"{name}_motor", target=name, trntype=mujoco.mjtTrn.mjTRN_JOINT)
+    for name in robot.JOINT_NAMES:
+        spec.add_actuator(name=f"{name}_back_emf", target=name, trntype=mujoco.mjtTrn.mjTRN_JOINT,
+                          gaintype=mujoco.mjtGain.mjGAIN_AFFINE, gainprm=[0.0, 0.0, -1.0] + [0.0] * 7)
     world = spec.worldbody
     plane = world.add_geom(type=mujoco.mjtGeom.mjGEOM_PLANE, size=[0.0, 0.0, 1.0], pos=[0.0, 0.0, terrain.plane_z],
                            name="ground_plane")

@@ -1,8 +1,10 @@
-"""One MuJoCo world: one shared MjModel (one A1 and the ground), one MjData per robot.
+"""One MuJoCo world: one MjModel (one A1 and the ground) and one state row per robot, all
+robots stepped by one ``mujoco.rollout`` call per physics step.
 
-One MjData per robot keeps every robot's physics independent of which world or worker holds
-it (no solver shared between robots), so the pool is bit-identical to one process. The
-base is reported as PyBullet reports it: the trunk's centre of mass in its principal
+Each robot is stepped on its own (no solver shared between robots), so a robot's physics
+does not depend on which world or worker holds it and the pool is bit-identical to one
+process. Torques and the motor's back-EMF damping go in through ctrl (mujoco_engine/model.py).
+The base is reported as PyBullet reports it: the trunk's centre of mass in its principal
 inertia axes (``sim.urdf.trunk_inertial_frame``), world-frame velocities.
 """
 
@@ -11,20 +13,25 @@ from __future__ import annotations
 import numpy as np
 
 import mujoco
+from mujoco import rollout
 
 from a1_softmix import robot
+from a1_softmix.rotations import rotate
 from a1_softmix.sanity import COL
 from a1_softmix.sim.mujoco_engine.model import build_model
 from a1_softmix.sim.state import FOOT_CONTACT_N, RobotState
 from a1_softmix.sim.urdf import trunk_inertial_frame
 
+STATE = mujoco.mjtState.mjSTATE_FULLPHYSICS  # what a robot's row holds (time, qpos, qvel, ...)
+CTRL = mujoco.mjtState.mjSTATE_CTRL
 
-def _wxyz(q):
-    return np.array([q[3], q[0], q[1], q[2]])
 
-
-def _xyzw(q):
-    return np.array([q[1], q[2], q[3], q[0]])
+def _quat_mul(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Hamilton product of quaternions (..., 4) x y z w."""
+    ax, ay, az, aw = np.moveaxis(a, -1, 0)
+    bx, by, bz, bw = np.moveaxis(b, -1, 0)
+    return np.stack([aw * bx + ax * bw + ay * bz - az * by, aw * by - ax * bz + ay * bw + az * bx,
+                     aw * bz + ax * by - ay * bx + az * bw, aw * bw - ax * bx - ay * by - az * bz], axis=-1)
 
 
 class MujocoWorld:
@@ -33,128 +40,128 @@ class MujocoWorld:
     engine = "mujoco"
 
     def __init__(self, global_ids, num_total, sim, terrain, actuator, spawn, half_extent):
-        self.n = len(global_ids)
+        self.n = n = len(global_ids)
         self.spawn = spawn
         self.model = m = build_model(sim, terrain, half_extent, actuator.armature)
-        self.data = [mujoco.MjData(m) for _ in range(self.n)]
-        jid = [mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, n) for n in robot.JOINT_NAMES]
+        self.scratch = mujoco.MjData(m)  # reads a robot's row when contacts are asked for
+        # rollout's unchecked call takes one model per robot (the same one here) and one
+        # MjData per thread (one: the pool's workers already take the cores)
+        self._models, self._datas = [m] * n, [mujoco.MjData(m)]
+        jid = [mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, name) for name in robot.JOINT_NAMES]
         self.qadr = m.jnt_qposadr[jid].copy()  # (12,) leg joints in qpos
-        self.dadr = m.jnt_dofadr[jid].copy()  # (12,) leg joints in qvel / qfrc
+        self.dadr = m.jnt_dofadr[jid].copy()  # (12,) leg joints in qvel
+        self.nstate = mujoco.mj_stateSize(m, STATE)
+        self._qpos0, self._qvel0 = 1, 1 + m.nq  # columns of qpos and qvel in a state row (after time)
+        self.state = np.zeros((n, self.nstate))  # the truth: one row per robot
+        self.ctrl = np.zeros((n, 1, m.nu))
+        self._out = np.zeros((n, 1, self.nstate))
+        self._sensor = np.zeros((n, 1, m.nsensordata))
         self.trunk = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, "trunk")
-        toe_bodies = [mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, n) for n in robot.TOE_LINK_NAMES]
+        toe_bodies = [mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, name) for name in robot.TOE_LINK_NAMES]
         self.toe_body = np.array(toe_bodies)
-        body_of_geom = m.geom_bodyid
-        ground = np.array([m.geom(i).name.startswith("ground") for i in range(m.ngeom)])
-        self.is_ground = ground
+        self.is_ground = np.array([m.geom(i).name.startswith("ground") for i in range(m.ngeom)])
         # per geom: toe slot 0..3, -1 for the trunk, -2 for any other robot link
         slot = np.full(m.ngeom, -2)
         for s, b in enumerate(toe_bodies):
-            slot[body_of_geom == b] = s
-        slot[body_of_geom == self.trunk] = -1
+            slot[m.geom_bodyid == b] = s
+        slot[m.geom_bodyid == self.trunk] = -1
         self.geom_slot = slot
-        com, quat = trunk_inertial_frame()
-        self.com = com  # trunk COM in the trunk link frame [m]
-        self.inertial_quat = quat  # principal axes in the trunk link frame (x y z w)
-        self.clamp = actuator.joint_speed_clamp  # None: no clamp; PyBullet's emulated otherwise
-        self._damping = np.zeros(m.nv)  # the motor's back-EMF, set per robot and substep
+        self.com, quat = trunk_inertial_frame()  # trunk COM [m] and principal axes in its link frame
+        self.inertial_quat = quat  # x y z w
+        self.inertial_quat_inv = quat * np.array([-1.0, -1.0, -1.0, 1.0])
+        self.clamp = actuator.joint_speed_clamp  # [rad/s] PyBullet's maxJointVelocity, emulated
         self._f6 = np.zeros(6)
-        self._pending = None  # per-robot joint damping of the next step, or None
+
+    # --- state rows ----------------------------------------------------------------------
+    def _qpos(self) -> np.ndarray:
+        return self.state[:, self._qpos0 : self._qpos0 + self.model.nq]
+
+    def _qvel(self) -> np.ndarray:
+        return self.state[:, self._qvel0 : self._qvel0 + self.model.nv]
+
+    def _load(self, i: int) -> mujoco.MjData:
+        """The scratch MjData at robot i's state, with positions, contacts and forces computed."""
+        d = self.scratch
+        mujoco.mj_setState(self.model, d, self.state[i], STATE)
+        d.ctrl[:] = self.ctrl[i, 0]
+        mujoco.mj_forward(self.model, d)
+        return d
 
     # --- writing -------------------------------------------------------------------
     def reset_robots(self, idx, base_pos, base_quat, q, base_lin_vel=None, base_ang_vel=None):
         """Place robots ``idx`` (k,) with their COM at base_pos (k,3) [m], principal axes at
         base_quat (k,4) x y z w, joints q (k,12), base velocities (k,3) world frame or zero."""
-        m = self.model
-        qi = np.empty(4)
-        mujoco.mju_negQuat(qi, _wxyz(self.inertial_quat))
+        m, d = self.model, self.scratch
         for k, i in enumerate(idx):
-            d = self.data[i]
             mujoco.mj_resetData(m, d)
-            qb = np.empty(4)
-            mujoco.mju_mulQuat(qb, _wxyz(base_quat[k]), qi)  # link frame = inertial frame · offset⁻¹
-            r = np.empty(9)
-            mujoco.mju_quat2Mat(r, qb)
-            r = r.reshape(3, 3)
-            arm = r @ self.com
+            link = _quat_mul(np.asarray(base_quat[k], float), self.inertial_quat_inv)  # link frame
+            arm = rotate(link, self.com)
             d.qpos[0:3] = np.asarray(base_pos[k]) - arm
-            d.qpos[3:7] = qb
+            d.qpos[3:7] = [link[3], link[0], link[1], link[2]]  # MuJoCo's w x y z
             d.qpos[self.qadr] = q[k]
             lin = np.zeros(3) if base_lin_vel is None else np.asarray(base_lin_vel[k], float)
             ang = np.zeros(3) if base_ang_vel is None else np.asarray(base_ang_vel[k], float)
             d.qvel[0:3] = lin - np.cross(ang, arm)  # the link origin's velocity
-            d.qvel[3:6] = r.T @ ang  # MuJoCo's free joint: angular velocity in the link frame
-            mujoco.mj_forward(m, d)
+            d.qvel[3:6] = rotate(link * np.array([-1.0, -1.0, -1.0, 1.0]), ang)  # free joint: link axes
+            mujoco.mj_getState(m, d, self.state[i], STATE)
+            self.ctrl[i] = 0.0
 
     def apply_torques(self, tau: np.ndarray, damping: np.ndarray | None = None) -> None:
         """tau: (n, 12) [N·m] joint torques for the next step; damping: (n, 12) [N·m·s/rad] or
         None, joint damping the engine integrates implicitly over the step (a motor's back-EMF
         on its curve, sim/actuator.py)."""
-        for d, t in zip(self.data, tau):
-            d.qfrc_applied[self.dadr] = t
-        self._pending = damping
+        self.ctrl[:, 0, :12] = tau
+        self.ctrl[:, 0, 12:] = 0.0 if damping is None else damping
 
     def step(self) -> None:
-        m, dadr, clamp = self.model, self.dadr, self.clamp
-        damp = self._pending
-        for i, d in enumerate(self.data):
-            if damp is not None:
-                m.dof_damping[dadr] = damp[i]
-            mujoco.mj_step(m, d)
-            if clamp is not None:  # PyBullet's maxJointVelocity, after the step
-                v = d.qvel[dadr]
-                d.qvel[dadr] = np.clip(v, -clamp, clamp)
-        if damp is not None:
-            m.dof_damping[dadr] = 0.0
+        rollout.rollout(self._models, self._datas, self.state, self.ctrl, control_spec=CTRL, nstep=1,
+                        skip_checks=True, state=self._out, sensordata=self._sensor)
+        self.state[:] = self._out[:, 0]
+        if self.clamp is not None:  # PyBullet's maxJointVelocity, after the step
+            v = self.state[:, self._qvel0 + self.dadr]
+            self.state[:, self._qvel0 + self.dadr] = np.clip(v, -self.clamp, self.clamp)
 
     # --- reading -------------------------------------------------------------------
     def read_joints(self, q: np.ndarray, dq: np.ndarray) -> None:
         """Fill q, dq (n, 12) in place [rad, rad/s]."""
-        qa, da = self.qadr, self.dadr
-        for i, d in enumerate(self.data):
-            q[i] = d.qpos[qa]
-            dq[i] = d.qvel[da]
+        q[:] = self.state[:, self._qpos0 + self.qadr]
+        dq[:] = self.state[:, self._qvel0 + self.dadr]
 
     def read_base(self, state: RobotState, sl: slice) -> None:
         """Fill the base pose (COM, principal axes) and world-frame velocities of state[sl]."""
-        t = self.trunk
-        pos, quat = state.base_pos[sl], state.base_quat[sl]
-        lin, ang = state.base_lin_vel[sl], state.base_ang_vel[sl]
-        qo = _wxyz(self.inertial_quat)
-        qw = np.empty(4)
-        for i, d in enumerate(self.data):
-            r = d.xmat[t].reshape(3, 3)
-            pos[i] = d.xipos[t]
-            mujoco.mju_mulQuat(qw, d.xquat[t], qo)
-            quat[i] = _xyzw(qw)
-            w = r @ d.qvel[3:6]
-            ang[i] = w
-            lin[i] = d.qvel[0:3] + np.cross(w, d.xipos[t] - d.xpos[t])
+        qpos, qvel = self._qpos(), self._qvel()
+        link = qpos[:, [4, 5, 6, 3]]  # x y z w
+        arm = rotate(link, np.broadcast_to(self.com, (self.n, 3)))
+        w = rotate(link, qvel[:, 3:6])
+        state.base_pos[sl] = qpos[:, 0:3] + arm
+        state.base_quat[sl] = _quat_mul(link, np.broadcast_to(self.inertial_quat, (self.n, 4)))
+        state.base_ang_vel[sl] = w
+        state.base_lin_vel[sl] = qvel[:, 0:3] + np.cross(w, arm)
 
     def _contacts(self, d):
-        """Robot-ground contacts of one robot: (slots (c,), forces on the robot (c, 3) world
-        axes [N], contact ids (c,))."""
+        """Robot-ground contacts in d: (slots (c,), forces on the robot (c, 3) world axes [N],
+        normal forces (c,) [N])."""
         nc = d.ncon
         if nc == 0:
-            return np.zeros(0, int), np.zeros((0, 3)), np.zeros(0, int)
-        con = d.contact
-        g = con.geom[:nc]
+            return np.zeros(0, int), np.zeros((0, 3)), np.zeros(0)
+        g = d.contact.geom[:nc]
         robot_first = ~self.is_ground[g[:, 0]]
         rgeom = np.where(robot_first, g[:, 0], g[:, 1])
         f = np.empty((nc, 3))
         for c in range(nc):
             mujoco.mj_contactForce(self.model, d, c, self._f6)
             f[c] = self._f6[:3]
-        frame = con.frame[:nc].reshape(nc, 3, 3)  # rows: normal (geom1 -> geom2), tangents
+        frame = d.contact.frame[:nc].reshape(nc, 3, 3)  # rows: normal (geom1 -> geom2), tangents
         world = np.einsum("cij,ci->cj", frame, f)  # the force geom1 exerts on geom2
         world = np.where(robot_first[:, None], -world, world)
-        return self.geom_slot[rgeom], world, np.arange(nc)
+        return self.geom_slot[rgeom], world, f[:, 0]
 
     def read_contacts(self, foot_force: np.ndarray, trunk_contact: np.ndarray) -> None:
         """Fill foot_force (n, 4, 3) [N, world axes] and trunk_contact (n,) bool in place."""
         foot_force[:] = 0.0
         trunk_contact[:] = False
-        for i, d in enumerate(self.data):
-            slots, f, _ = self._contacts(d)
+        for i in range(self.n):
+            slots, f, _ = self._contacts(self._load(i))
             for s in range(robot.NUM_LEGS):
                 on = slots == s
                 if on.any():
@@ -162,28 +169,29 @@ class MujocoWorld:
             trunk_contact[i] = bool((slots == -1).any())
 
     def read_sanity(self, rows: np.ndarray) -> None:
-        """Fill the per-step columns of ``sanity.FIELDS`` that the world knows (as the PyBullet
-        world does): pose, mechanical energy (rotor energy included), the deepest ground
+        """Fill the per-step columns of ``sanity.FIELDS`` that the world knows, as the PyBullet
+        world does: pose, mechanical energy (rotor energy included), the deepest ground
         contact, the toes' contact-point speed in stance, the contacts not on a toe."""
         m = self.model
         v6 = np.zeros(6)
-        for i, d in enumerate(self.data):
+        for i in range(self.n):
+            d = self._load(i)
             mujoco.mj_energyPos(m, d)
             mujoco.mj_energyVel(m, d)
             rows[i, COL["energy"]] = float(d.energy[0] + d.energy[1])
             rows[i, COL["x"]], rows[i, COL["y"]] = d.xipos[self.trunk, 0], d.xipos[self.trunk, 1]
-            slots, f, ids = self._contacts(d)
-            nc = len(ids)
+            slots, _, fn = self._contacts(d)
+            nc = len(slots)
             dist = d.contact.dist[:nc]
             rows[i, COL["penetration"]] = float(max(0.0, -dist.min())) if nc else 0.0
             slip, stance = 0.0, 0
             for s in range(robot.NUM_LEGS):
                 on = np.flatnonzero(slots == s)
-                if len(on) == 0 or np.linalg.norm(f[on].sum(axis=0)) <= FOOT_CONTACT_N:
+                if len(on) == 0 or fn[on].sum() <= FOOT_CONTACT_N:  # grazing, not standing on it
                     continue
                 c = on[np.argmin(dist[on])]  # the deepest point of this toe
-                b = self.toe_body[s]
-                mujoco.mj_objectVelocity(m, d, mujoco.mjtObj.mjOBJ_XBODY, int(b), v6, 0)
+                b = int(self.toe_body[s])
+                mujoco.mj_objectVelocity(m, d, mujoco.mjtObj.mjOBJ_XBODY, b, v6, 0)
                 vc = v6[3:] + np.cross(v6[:3], d.contact.pos[c] - d.xpos[b])
                 slip += float(np.hypot(vc[0], vc[1]))
                 stance += 1
@@ -195,11 +203,10 @@ class MujocoWorld:
     def mass_matrix(self, i: int = 0) -> np.ndarray:
         """(12, 12) joint-space mass matrix of robot i at its current pose [kg·m²] (armature
         included), in robot joint order."""
-        m, d = self.model, self.data[i]
+        m, d = self.model, self._load(i)
         full = np.zeros((m.nv, m.nv))
-        mujoco.mj_forward(m, d)  # derived quantities only: the next step recomputes them
         mujoco.mj_fullM(m, d, full)
         return full[np.ix_(self.dadr, self.dadr)]
 
     def close(self) -> None:
-        self.data = []
+        self.state = self.state[:0]
