@@ -78,7 +78,17 @@ class Config:
     resume: Any = "auto"  # auto | true (must resume) | false (start over) | a checkpoint path
     checkpoint: Optional[str] = None  # evaluate: the model_<it>.pt or exported policy
     ablation: str = "none"
-    run_name: str = "${task.name}_${terrain.name}_${controller.name}"
+    # a run trained on other physics than the tables' (PyBullet, a1_motor) says so in its name
+    run_name: str = "${task.name}_${terrain.name}_${controller.name}${a1.physics_tag:${env.sim.engine},${actuator.name}}"
+
+
+def physics_tag(engine: str, actuator: str) -> str:
+    """'' for the tables' physics, else '_<engine>' and/or '_<actuator>' (run directory names)."""
+    return "".join(f"_{v}" for v, default in ((engine, "pybullet"), (actuator, "a1_motor")) if v != default)
+
+
+if not OmegaConf.has_resolver("a1.physics_tag"):
+    OmegaConf.register_new_resolver("a1.physics_tag", physics_tag)
 
 
 def register_configs() -> None:
