@@ -82,8 +82,9 @@ class World(Protocol):
     def read_sanity(self, rows: np.ndarray) -> None:
         """Fill the columns of sanity.FIELDS the world knows, rows (n, F)."""
 
-    def mass_matrix(self, i: int = 0) -> np.ndarray:
-        """(12, 12) joint-space mass matrix of robot i [kg·m²], rotor inertia included."""
+    def mass_matrix(self, i: int = 0, full: bool = False) -> np.ndarray:
+        """(12, 12) joint-space mass matrix of robot i [kg·m²], rotor inertia included; full:
+        (18, 18) with the engine's 6 base coordinates first."""
 
     def close(self) -> None:
         """Free the engine's resources."""

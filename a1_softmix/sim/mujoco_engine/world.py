@@ -200,13 +200,14 @@ class MujocoWorld:
             rows[i, COL["contacts"]] = nc
             rows[i, COL["nontoe"]] = int((slots < 0).sum())
 
-    def mass_matrix(self, i: int = 0) -> np.ndarray:
+    def mass_matrix(self, i: int = 0, full: bool = False) -> np.ndarray:
         """(12, 12) joint-space mass matrix of robot i at its current pose [kg·m²] (armature
-        included), in robot joint order."""
+        included), in robot joint order; full: (18, 18), the free base's 6 coordinates first."""
         m, d = self.model, self._load(i)
-        full = np.zeros((m.nv, m.nv))
-        mujoco.mj_fullM(m, d, full)
-        return full[np.ix_(self.dadr, self.dadr)]
+        mat = np.zeros((m.nv, m.nv))
+        mujoco.mj_fullM(m, d, mat)
+        dof = np.r_[np.arange(6), self.dadr] if full else self.dadr
+        return mat[np.ix_(dof, dof)]
 
     def close(self) -> None:
         self.state = self.state[:0]

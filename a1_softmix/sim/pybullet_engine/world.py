@@ -218,19 +218,21 @@ class PyBulletWorld:
             rows[i, COL["contacts"]] = len(cps)
             rows[i, COL["nontoe"]] = nontoe
 
-    def mass_matrix(self, i: int = 0) -> np.ndarray:
+    def mass_matrix(self, i: int = 0, full: bool = False) -> np.ndarray:
         """(12, 12) joint-space mass matrix of robot i at its current pose [kg·m²], in robot
         joint order, PyBullet's own (calculateMassMatrix); the geared rotors add their
-        armature to the diagonal (rotors.py), which is how their inertia reaches a joint."""
+        armature to the diagonal (rotors.py), which is how their inertia reaches a joint.
+        full: (18, 18), the floating base's 6 coordinates first."""
         c, b = self.client, self.bodies[i]
         movable = [j for j in range(pb.getNumJoints(b, physicsClientId=c))
                    if pb.getJointInfo(b, j, physicsClientId=c)[2] != pb.JOINT_FIXED]
         pos = [pb.getJointState(b, j, physicsClientId=c)[0] for j in movable]
-        full = np.array(pb.calculateMassMatrix(b, pos, physicsClientId=c))
+        mat = np.array(pb.calculateMassMatrix(b, pos, physicsClientId=c))
         dof = [6 + movable.index(j) for j in self.joint_ids]  # 6 base coordinates first
-        m = full[np.ix_(dof, dof)]
+        sel = list(range(6)) + dof if full else dof
+        m = mat[np.ix_(sel, sel)]
         if self.armature > 0:  # the rotor links' own entries hold armature / GEAR²
-            m = m + self.armature * np.eye(12)
+            m[-12:, -12:] += self.armature * np.eye(12)
         return m
 
     def close(self) -> None:
