@@ -15,6 +15,10 @@ import numpy as np
 FIELDS = (
     "x", "y",  # trunk COM, world frame [m]
     "joint_speed",  # fastest |dq| over joints and substeps [rad/s]
+    # the same before the engine's joint speed clamp (World.read_unclamped_speed): what the
+    # physics integrated; PyBullet clamps inside its step, so there it is the clamped speed
+    "joint_speed_unclamped",
+    "at_clamp",  # 1 if a joint sat at the engine's clamp at some substep of this step
     "joint_speed_ratio",  # the same as a fraction of each joint's velocity limit
     "pos_work",  # motors' positive work this step, Σ_substeps Σ_j max(0, τ_j dq_j) dt [J]
     "peak_power",  # largest positive motor power summed over joints at one substep [W]
@@ -45,6 +49,11 @@ A1_JOINT_SPEED = 21.0
 BOUNDS = {
     "real_speed_m_s": 4.0,  # A1 top speed ~3.3 m/s
     "joint_speed_p99_rad_s": 1.01 * A1_JOINT_SPEED,  # 1% slack for PyBullet's clamp read-out
+    "joint_speed_unclamped_p99_rad_s": 1.01 * A1_JOINT_SPEED,
+    # a motor held on its curve gives at most 5% of its positive work beyond it (time
+    # discretisation), and never more power than the curve's peak (1% slack)
+    "motor_work_off_curve_share": 0.05,
+    "motor_power_peak_ratio": 1.01,
     "penetration_p99_m": 0.02,
     "energy_excess_max_j": ENERGY_TOL_J,
 }
@@ -67,11 +76,17 @@ class Recorder:
     def start(self) -> None:
         self.acc[:] = 0.0
 
-    def substep(self, tau: np.ndarray, dq: np.ndarray) -> None:
-        """tau, dq: (n, 12) applied torque [N·m] and joint speed after the substep [rad/s]."""
+    def substep(self, tau: np.ndarray, dq: np.ndarray, unclamped: np.ndarray | None = None) -> None:
+        """tau, dq: (n, 12) applied torque [N·m] and joint speed after the substep [rad/s];
+        unclamped (n,): each robot's fastest joint before the engine's clamp (None: dq's)."""
         a = self.acc
         speed = np.abs(dq)
-        np.maximum(a[:, COL["joint_speed"]], speed.max(axis=1), out=a[:, COL["joint_speed"]])
+        fastest = speed.max(axis=1)
+        np.maximum(a[:, COL["joint_speed"]], fastest, out=a[:, COL["joint_speed"]])
+        raw = fastest if unclamped is None else unclamped
+        np.maximum(a[:, COL["joint_speed_unclamped"]], raw, out=a[:, COL["joint_speed_unclamped"]])
+        at = fastest >= (1.0 - 1e-6) * self.motors.joint_speed_clamp
+        a[:, COL["at_clamp"]] = np.maximum(a[:, COL["at_clamp"]], at)
         ratio = (speed / self.vlim).max(axis=1)
         np.maximum(a[:, COL["joint_speed_ratio"]], ratio, out=a[:, COL["joint_speed_ratio"]])
         joint_power = tau * dq
@@ -163,7 +178,10 @@ def summarize(trace: np.ndarray, valid: np.ndarray, dt: float, peak_power_w: flo
         "joint_speed_p99_rad_s": float(np.percentile(col("joint_speed")[v], 99)),
         "joint_speed_limit_rad_s": [float(x) for x in np.asarray(velocity_limit)[:3]],
         "joint_speed_ratio_p99": float(np.percentile(col("joint_speed_ratio")[v], 99)),
+        "joint_speed_unclamped_p99_rad_s": float(np.percentile(col("joint_speed_unclamped")[v], 99)),
+        "joint_speed_at_clamp_share": float(col("at_clamp")[v].mean()),  # steps with a joint held by the clamp
         "motor_power_peak_w": float(col("peak_power")[v].max()),
+        "motor_power_peak_ratio": float(col("peak_power")[v].max() / peak_power_w),
         "motor_power_mean_w": float(pos_power.mean()),
         "motor_power_limit_w": float(peak_power_w),
         # share of the motors' positive work done beyond their curve (time discretisation)

@@ -70,6 +70,8 @@ def test_summarize_turns_a_hand_made_trace_into_the_metrics_figures_over_valid_s
     tr[c["x"]] = np.arange(T) * dt * 1.0  # 1 m/s; robot 1 ends within 0.5 s of settling: no speed
     tr[c["joint_speed"]], tr[r1["joint_speed"]] = 10.0, 5.0
     tr[7, 0, COL["joint_speed"]] = 30.0  # one step in 160: below the 99th percentile
+    tr[c["joint_speed_unclamped"]], tr[r1["joint_speed_unclamped"]] = 12.0, 5.0  # before a clamp
+    tr[20:28, 0, COL["at_clamp"]] = 1.0  # 8 of 160 valid steps
     tr[c["peak_power"]] = 100.0
     tr[10, 0, COL["peak_power"]] = 500.0
     tr[c["pos_work"]], tr[r1["pos_work"]] = 2.0, 1.0  # [J] per step
@@ -83,8 +85,9 @@ def test_summarize_turns_a_hand_made_trace_into_the_metrics_figures_over_valid_s
     m = summarize(tr, valid, dt, peak_power_w=175.9, velocity_limit=np.full(12, 21.0))
     expected = {
         "real_speed_m_s": 1.0, "real_speed_max_m_s": 1.0, "net_speed_m_s": 1.0,
-        "joint_speed_p99_rad_s": 10.0,
-        "motor_power_peak_w": 500.0,
+        "joint_speed_p99_rad_s": 10.0, "joint_speed_unclamped_p99_rad_s": 12.0,
+        "joint_speed_at_clamp_share": 8 / 160,
+        "motor_power_peak_w": 500.0, "motor_power_peak_ratio": 500.0 / 175.9,
         "motor_power_mean_w": (100 * 2.0 + 60 * 1.0) / 160 / dt,  # 81.25 W
         "motor_work_off_curve_share": 100 * 0.2 / (100 * 2.0 + 60 * 1.0),
         "penetration_p99_m": 0.001, "penetration_max_m": 0.05,
@@ -94,7 +97,8 @@ def test_summarize_turns_a_hand_made_trace_into_the_metrics_figures_over_valid_s
         "energy_excess_max_j": 5.0, "energy_excess_window_share": 1 / 5,
     }
     assert all(np.isclose(m[k], v) for k, v in expected.items()), {k: (m[k], v) for k, v in expected.items()}
-    assert m["sanity_violations"] == ["energy_excess_max_j"]
+    # 7.7% of the work beyond the curve, 2.8x the curve's peak power, 5 J from nowhere
+    assert m["sanity_violations"] == ["motor_work_off_curve_share", "motor_power_peak_ratio", "energy_excess_max_j"]
 
 
 def test_violations_name_each_broken_bound_and_ignore_missing_figures():

@@ -115,6 +115,7 @@ class RobotBatch:
         self.ep_sums = np.zeros((self.n, len(self.task.terms)))
         self.tau_sq = np.zeros(self.n)
         self.sanity = sanity.Recorder(self.n, self.actuator, sim.dt) if spec.sanity else None
+        self._unclamped = np.zeros(self.n)  # fastest joint before the engine's clamp, per substep
         # On uneven ground start above the highest bump (+2 cm for the joint noise).
         self.spawn_z = robot.STANDING_HEIGHT + (spec.terrain.height_range + 0.02 if spec.terrain.uneven else 0.0)
 
@@ -178,10 +179,12 @@ class RobotBatch:
                 w.apply_torques(torque[sl], None if damping is None else damping[sl])
                 w.step()
                 w.read_joints(st.q[sl], st.dq[sl])
+                if rec is not None:
+                    w.read_unclamped_speed(self._unclamped[sl])
             tau = self.actuator.applied(torque, damping, st.dq)
             self.tau_sq += np.einsum("ij,ij->i", tau, tau)
             if rec is not None:
-                rec.substep(tau, st.dq)
+                rec.substep(tau, st.dq, self._unclamped)
         st.tau = tau
         if rec is not None:
             rec.finish(self.worlds, buf["sanity"])

@@ -73,6 +73,10 @@ class World(Protocol):
     def read_joints(self, q: np.ndarray, dq: np.ndarray) -> None:
         """Fill q, dq (n, 12) in place [rad, rad/s]."""
 
+    def read_unclamped_speed(self, out: np.ndarray) -> None:
+        """Fill out (n,) with each robot's fastest |joint speed| [rad/s] of the last step as the
+        engine integrated it, before its joint speed clamp."""
+
     def read_base(self, state: RobotState, sl: slice) -> None:
         """Fill base_pos, base_quat, base_lin_vel, base_ang_vel of state[sl]."""
 

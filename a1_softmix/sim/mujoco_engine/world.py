@@ -71,6 +71,7 @@ class MujocoWorld:
         self.inertial_quat_inv = quat * np.array([-1.0, -1.0, -1.0, 1.0])
         self.clamp = actuator.joint_speed_clamp  # [rad/s] PyBullet's maxJointVelocity, emulated
         self._f6 = np.zeros(6)
+        self._unclamped = np.zeros(n)
 
     # --- state rows ----------------------------------------------------------------------
     def _qpos(self) -> np.ndarray:
@@ -117,11 +118,16 @@ class MujocoWorld:
         rollout.rollout(self._models, self._datas, self.state, self.ctrl, control_spec=CTRL, nstep=1,
                         skip_checks=True, state=self._out, sensordata=self._sensor)
         self.state[:] = self._out[:, 0]
+        v = self.state[:, self._qvel0 + self.dadr]
+        self._unclamped = np.abs(v).max(axis=1)
         if self.clamp is not None:  # PyBullet's maxJointVelocity, after the step
-            v = self.state[:, self._qvel0 + self.dadr]
             self.state[:, self._qvel0 + self.dadr] = np.clip(v, -self.clamp, self.clamp)
 
     # --- reading -------------------------------------------------------------------
+    def read_unclamped_speed(self, out: np.ndarray) -> None:
+        """Fill out (n,): each robot's fastest |joint speed| of the last step before the clamp."""
+        out[:] = self._unclamped
+
     def read_joints(self, q: np.ndarray, dq: np.ndarray) -> None:
         """Fill q, dq (n, 12) in place [rad, rad/s]."""
         q[:] = self.state[:, self._qpos0 + self.qadr]

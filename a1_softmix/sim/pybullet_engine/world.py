@@ -128,6 +128,14 @@ class PyBulletWorld:
             q[i] = [s[0] for s in js]
             dq[i] = [s[1] for s in js]
 
+    def read_unclamped_speed(self, out: np.ndarray) -> None:
+        """Fill out (n,): each robot's fastest |joint speed| [rad/s]. Bullet clamps inside its
+        step and exposes nothing before it, so this is the clamped speed (sanity.py marks the
+        steps that sit at the clamp)."""
+        q, dq = np.empty((self.n, 12)), np.empty((self.n, 12))
+        self.read_joints(q, dq)
+        out[:] = np.abs(dq).max(axis=1)
+
     def read_base(self, state: RobotState, sl: slice) -> None:
         """Fill the base pose and world-frame velocities of state[sl] (one row per body)."""
         c = self.client
