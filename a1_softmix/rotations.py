@@ -1,8 +1,32 @@
-"""Vectorised quaternion helpers (PyBullet order x, y, z, w)."""
+"""Vectorised rotation helpers. Quaternions are (x, y, z, w), PyBullet's order, unit norm,
+and rotate body-frame vectors into the world frame."""
 
 from __future__ import annotations
 
 import numpy as np
+
+
+def quat_to_matrix(quat) -> np.ndarray:
+    """(..., 4) quaternions (x, y, z, w) -> (..., 3, 3) rotation matrices R, body -> world
+    (a body vector v is R @ v in the world). A tuple or list of four gives one (3, 3)."""
+    x, y, z, w = np.moveaxis(np.asarray(quat, dtype=np.float64), -1, 0)
+    return np.stack(
+        [
+            np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)], -1),
+            np.stack([2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)], -1),
+            np.stack([2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)], -1),
+        ],
+        -2,
+    )
+
+
+def matrix_to_rpy(R: np.ndarray) -> np.ndarray:
+    """(..., 3, 3) body -> world rotations -> (..., 3) roll, pitch, yaw [rad], Z-Y-X
+    convention (R = Rz(yaw) Ry(pitch) Rx(roll)); pitch in [-pi/2, pi/2]."""
+    roll = np.arctan2(R[..., 2, 1], R[..., 2, 2])
+    pitch = np.arcsin(np.clip(-R[..., 2, 0], -1.0, 1.0))
+    yaw = np.arctan2(R[..., 1, 0], R[..., 0, 0])
+    return np.stack([roll, pitch, yaw], -1)
 
 
 def rotate_inverse(quat: np.ndarray, v: np.ndarray) -> np.ndarray:
@@ -10,13 +34,6 @@ def rotate_inverse(quat: np.ndarray, v: np.ndarray) -> np.ndarray:
     xyz, w = quat[..., :3], quat[..., 3:4]
     t = 2.0 * np.cross(xyz, v)
     return v - w * t + np.cross(xyz, t)
-
-
-def rotate(quat: np.ndarray, v: np.ndarray) -> np.ndarray:
-    """Body vectors v (..., 3) into the world frame: R(q) v."""
-    xyz, w = quat[..., :3], quat[..., 3:4]
-    t = 2.0 * np.cross(xyz, v)
-    return v + w * t + np.cross(xyz, t)
 
 
 def yaw_quat(yaw: np.ndarray) -> np.ndarray:

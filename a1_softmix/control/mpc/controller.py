@@ -38,34 +38,14 @@ from a1_softmix.control.mpc import ground, swing
 from a1_softmix.control.mpc.gait import TrotGait
 from a1_softmix.control.mpc.model import body_model
 from a1_softmix.control.mpc.qp import QPConfig, SparseMPC
+from a1_softmix.rotations import matrix_to_rpy, quat_to_matrix
 from a1_softmix.sim.state import RobotState
 
-# Neutral toe position under each hip in the trunk frame (the thigh sits l0 outward).
 SOLVE_TIMES_LEN = 8192  # slots of the solve_times ring buffer
 
 _Z = np.array([0.0, 0.0, 1.0])
+# Neutral toe position under each hip in the trunk frame (the thigh sits l0 outward).
 _NEUTRAL = robot.HIP_OFFSETS + np.outer(robot.LEG_SIDE, [0.0, robot.L0, 0.0])  # (4, 3)
-
-
-def quat_to_matrix(quat: np.ndarray) -> np.ndarray:
-    """(n, 4) quaternions (x, y, z, w) -> (n, 3, 3) rotation matrices (body -> world)."""
-    x, y, z, w = np.moveaxis(quat, -1, 0)
-    return np.stack(
-        [
-            np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)], -1),
-            np.stack([2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)], -1),
-            np.stack([2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)], -1),
-        ],
-        -2,
-    )
-
-
-def matrix_to_rpy(R: np.ndarray) -> np.ndarray:
-    """(n, 3, 3) -> (n, 3) roll, pitch, yaw [rad] (Z-Y-X convention)."""
-    roll = np.arctan2(R[:, 2, 1], R[:, 2, 2])
-    pitch = np.arcsin(np.clip(-R[:, 2, 0], -1.0, 1.0))
-    yaw = np.arctan2(R[:, 1, 0], R[:, 0, 0])
-    return np.stack([roll, pitch, yaw], -1)
 
 
 def _check(p) -> None:

@@ -8,6 +8,7 @@ from functools import lru_cache
 import numpy as np
 
 from a1_softmix import robot
+from a1_softmix.rotations import quat_to_matrix
 
 
 @dataclass(frozen=True)
@@ -27,17 +28,6 @@ class BodyModel:
     trunk_com: np.ndarray  # (3,) trunk COM in the trunk frame [m] (PyBullet's base position)
 
 
-def _quat_matrix(quat) -> np.ndarray:
-    x, y, z, w = quat
-    return np.array(
-        [
-            [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
-            [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
-            [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
-        ]
-    )
-
-
 @lru_cache(maxsize=4)
 def _read_urdf(joint_pos: tuple[float, ...]) -> tuple[float, tuple, tuple, tuple]:
     from a1_softmix.sim.bullet import pb
@@ -54,7 +44,7 @@ def _read_urdf(joint_pos: tuple[float, ...]) -> tuple[float, tuple, tuple, tuple
         for name, angle in zip(robot.JOINT_NAMES, joint_pos):
             pb.resetJointState(body, names[name], angle, physicsClientId=cid)
         base_pos, base_orn = pb.getBasePositionAndOrientation(body, physicsClientId=cid)
-        R_base = _quat_matrix(base_orn)
+        R_base = quat_to_matrix(base_orn)
         links = []  # (mass, COM world, inertia world) of every link, base first
         for link in range(-1, pb.getNumJoints(body, physicsClientId=cid)):
             info = pb.getDynamicsInfo(body, link, physicsClientId=cid)
@@ -62,10 +52,10 @@ def _read_urdf(joint_pos: tuple[float, ...]) -> tuple[float, tuple, tuple, tuple
             if link == -1:
                 trunk_com = tuple(info[3])
                 pos = np.array(base_pos)
-                R = R_base @ _quat_matrix(info[4])  # principal axes of the trunk
+                R = R_base @ quat_to_matrix(info[4])  # principal axes of the trunk
             else:
                 ls = pb.getLinkState(body, link, computeForwardKinematics=True, physicsClientId=cid)
-                pos, R = np.array(ls[0]), _quat_matrix(ls[1])  # COM frame
+                pos, R = np.array(ls[0]), quat_to_matrix(ls[1])  # COM frame
             links.append((mass, pos, R @ np.diag(diag) @ R.T))
     finally:
         pb.disconnect(cid)
