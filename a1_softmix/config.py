@@ -8,7 +8,7 @@ names the key and what is allowed, before any worker starts.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any, Optional
 
@@ -82,7 +82,15 @@ class Config:
 
 
 def register_configs() -> None:
-    ConfigStore.instance().store(name="base_config", node=Config)
+    from a1_softmix.control.base import registered
+
+    cs = ConfigStore.instance()
+    cs.store(name="base_config", node=Config)
+    # Each controller's Params defaults, for a conf/controller/ file to take a member's
+    # from (mpc.yaml: ``- /controller_params/mpc@members.mpc``). A plain dict, not the
+    # dataclass: members stay dicts in the spec, as the stack expects.
+    for name, cls in registered().items():
+        cs.store(group="controller_params", name=name, node=asdict(cls.Params()))
 
 
 def group_options(group: str) -> list[str]:

@@ -3,11 +3,9 @@
 from __future__ import annotations
 
 import dataclasses
-from pathlib import Path
 
 import numpy as np
 import pytest
-import yaml
 
 from a1_softmix import kinematics, robot
 from a1_softmix.control import base
@@ -174,17 +172,26 @@ def test_failed_qp_takes_fallback_and_counts(case):
     assert tau.shape == (1, 12)
 
 
-def test_yaml_lists_every_param_with_its_default():
-    path = Path(__file__).resolve().parents[2] / "conf" / "controller" / "mpc.yaml"
-    cfg = yaml.safe_load(path.read_text())
-    assert cfg["name"] == "mpc" and cfg["trainable"] is False
-    members = cfg["members"]["mpc"]
-    defaults = {
-        f.name: f.default if f.default is not dataclasses.MISSING else f.default_factory()
-        for f in dataclasses.fields(MPCController.Params)
-    }
-    assert members == defaults
-    MPCController.Params(**members)
+def test_mpc_yaml_composes_every_param_with_its_default_into_a_working_stack():
+    from omegaconf import OmegaConf
+
+    from a1_softmix.control.stack import ControllerStack
+    from tests.conftest import make_cfg
+
+    cfg = make_cfg("+task=velocity", "controller=mpc").controller
+    assert cfg.name == "mpc" and cfg.trainable is False and list(cfg.members) == ["mpc"]
+    defaults = dataclasses.asdict(MPCController.Params())
+    assert OmegaConf.to_container(cfg.members.mpc) == defaults
+    stack = ControllerStack(cfg, num_envs=1, dt=0.005)
+    assert stack.action_dim == 0 and stack.members["mpc"].params == MPCController.Params()
+
+
+def test_mpc_yaml_takes_an_override_of_one_param_without_a_plus():
+    from tests.conftest import make_cfg
+
+    cfg = make_cfg("+task=velocity", "controller=mpc", "controller.members.mpc.swing_time=0.2")
+    assert cfg.controller.members.mpc.swing_time == 0.2
+    assert cfg.controller.members.mpc.stance_max == MPCController.Params().stance_max
 
 
 def test_ground_plane_from_hand_made_foot_points():

@@ -81,10 +81,16 @@ class MPCController(Controller):
 
     @dataclass
     class Params:
+        """The MPC's parameters and their defaults (the one place they are written).
+
+        conf/controller/mpc.yaml takes them from here as its Hydra schema, so a run's
+        config records every value and ``controller.members.mpc.<name>=<value>`` sets one.
+        """
+
         # MPC
         horizon: int = 10  # steps
         mpc_dt: float = 0.025  # MPC step [s]
-        solve_period: float = 0.01  # MPC solve every this many seconds (100 Hz) [s]
+        solve_period: float = 0.01  # one MPC solve every 10 ms (100 Hz), whatever the physics step [s]
         mass: float | None = None  # [kg]; None: sum of the URDF's link masses
         inertia: list | None = None  # (3, 3) [kg m²]; None: URDF composite, standing pose
         weights: list = field(
@@ -93,8 +99,9 @@ class MPCController(Controller):
         )
         force_weight: float = 1e-5  # [1/N²]
         friction: float = 0.6  # friction pyramid μ (the ground has 10; stay safe)
-        fz_min: float = 1.0  # normal force of a stance foot [N]
+        fz_min: float = 1.0  # normal force bounds of a stance foot [N]
         fz_max: float = 200.0  # [N]
+        # OSQP
         eps_abs: float = 1e-3
         eps_rel: float = 1e-3
         max_iter: int = 200
@@ -103,7 +110,7 @@ class MPCController(Controller):
         osqp_check_termination: int = 5  # convergence check interval [iterations]
         # Body
         body_height: float = 0.26  # trunk COM above the ground [m]
-        slope_follow: float = 1.0  # share of the estimated ground slope the body follows
+        slope_follow: float = 1.0  # share of the foot-estimated ground slope the body follows
         max_slope: float = 0.25  # clip of the roll/pitch reference from the slope [rad]
         # Gait (trot)
         swing_time: float = 0.16  # [s]
@@ -112,11 +119,11 @@ class MPCController(Controller):
         stance_slope: float = 0.09  # stance shortening [s per m/s of command]
         # Swing legs
         swing_height: float = 0.08  # apex clearance over the higher swing end [m]
-        early_touchdown: float = 0.5  # swing progress after which contact ends the swing
+        early_touchdown: float = 0.5  # swing progress after which foot contact ends the swing
         reach_speed: float = 0.5  # late touchdown: the toe target sinks this fast [m/s]
         reach_depth: float = 0.08  # ... down to this far below the foothold [m]
         land_settle: float = 0.1  # after a reset: stand this long on all four feet [s]
-        caught_force: float = 10.0  # downward ground force that marks a caught toe [N]
+        caught_force: float = 10.0  # downward ground force that marks a toe caught under the terrain [N]
         caught_lift: float = 0.06  # a caught toe's target: this far above it [m]
         raibert_gain: float = 0.1  # foothold velocity feedback [s]
         max_drop: float = 0.03  # a swing toe's target: at most this far below the toe [m]
