@@ -66,6 +66,8 @@ class Controller:
     kind: ClassVar[str]
     type_name: ClassVar[str]
     needs_base_state: ClassVar[bool] = False  # refresh base/contact state every substep
+    action_dim: ClassVar[int] = 12  # policy outputs it consumes (a class fact: stack_layout reads it)
+    metric_names: ClassVar[tuple[str, ...]] = ()  # the keys of ``metrics()``, in order
 
     @dataclass
     class Params:
@@ -76,11 +78,6 @@ class Controller:
         self.params = params
         self.dt = dt  # physics time step [s]
         self.tau_limits = robot.TORQUE_LIMITS  # (12,) [N·m]; the stack sets the actuator's
-
-    @property
-    def action_dim(self) -> int:
-        """Number of policy outputs this controller consumes."""
-        return 12
 
     def reset(self, ids: np.ndarray, state: RobotState) -> None:
         """Robots ``ids`` start a new episode."""
@@ -94,5 +91,5 @@ class Controller:
         raise NotImplementedError
 
     def metrics(self) -> dict[str, float]:
-        """Counters for evaluation (e.g. QP fallbacks); summed over robots."""
+        """Counters for evaluation (e.g. QP fallbacks), keyed by ``metric_names``; summed over robots."""
         return {}

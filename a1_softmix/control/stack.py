@@ -62,6 +62,66 @@ def _softmax_anchored(logits: np.ndarray) -> np.ndarray:
     return e / e.sum(axis=1, keepdims=True)
 
 
+@dataclass(frozen=True)
+class StackLayout:
+    """What a stack's config fixes, read from the controller classes without building any.
+
+    parts: (name, width) of each piece of the action vector in order: each member's
+        actions, then each group's weight logits (``logits/<first member>``), widths may be 0.
+    weight_names: the keys of ``ControllerStack.weights()`` (learned weights only).
+    metric_names: the keys of ``ControllerStack.metrics()``.
+    """
+
+    parts: tuple[tuple[str, int], ...]
+    weight_names: tuple[str, ...]
+    metric_names: tuple[str, ...]
+    needs_base_state: bool
+
+    @property
+    def action_dim(self) -> int:
+        """Length of the policy's action vector."""
+        return sum(w for _, w in self.parts)
+
+    def action_slices(self) -> dict[str, slice]:
+        """Name -> slice of the action vector, for the parts with a width."""
+        out, start = {}, 0
+        for name, width in self.parts:
+            if width:
+                out[name] = slice(start, start + width)
+            start += width
+        return out
+
+
+def stack_layout(cfg: StackConfig | Any) -> StackLayout:
+    """The layout of the stack ``cfg`` describes (action size and slices, weight and metric
+    names); ConfigError naming the key for an unknown mix, granularity, member or kind."""
+    reg = registered()
+    members = list(cfg.members or {})
+    _check_choice("controller.mix", cfg.mix, MIXES)
+    _check_choice("controller.granularity", cfg.granularity, tuple(GRANULARITY_SLOTS))
+    if not members:
+        raise ConfigError("controller.members: list at least one controller; allowed: " + ", ".join(sorted(reg)))
+    for name in members:
+        if name not in reg:
+            raise ConfigError(f"controller.members.{name}: unknown controller; allowed: {', '.join(sorted(reg))}")
+        if reg[name].kind != "torque" and reg[name].kind not in CONVERTERS:
+            raise ConfigError(
+                f"controller.members.{name}: kind {reg[name].kind!r} has no converter to torque; "
+                f"allowed kinds: torque, {', '.join(CONVERTERS)}"
+            )
+    classes = {name: reg[name] for name in members}
+    pos = [n for n, c in classes.items() if c.kind == "position"]
+    groups = ([pos] if pos else []) + [[n for n, c in classes.items() if c.kind == "torque"] + (["pd"] if pos else [])]
+    slots = GRANULARITY_SLOTS[cfg.granularity]
+    soft = cfg.mix == "soft"
+    parts = [(n, int(c.action_dim)) for n, c in classes.items()]
+    parts += [(f"logits/{g[0]}", (len(g) - 1) * slots if soft else 0) for g in groups]
+    weight_names = [n for g in groups if soft and len(g) > 1 for n in g]
+    metric_names = list(dict.fromkeys(m for c in classes.values() for m in c.metric_names))
+    return StackLayout(tuple(parts), tuple(weight_names), tuple(metric_names),
+                       any(c.needs_base_state for c in classes.values()))
+
+
 class _Group:
     """Members of one kind with their weights (n, K, 12) after ``set_weights``."""
 
@@ -102,28 +162,17 @@ class ControllerStack:
         to them and the torque controller's action spans them."""
         reg = registered()
         members = dict(cfg.members or {})
-        _check_choice("controller.mix", cfg.mix, MIXES)
-        _check_choice("controller.granularity", cfg.granularity, tuple(GRANULARITY_SLOTS))
         _check_choice("ablation", ablation, tuple(ABLATIONS))
         if not (np.isfinite(cfg.pd.kp) and np.isfinite(cfg.pd.kd) and cfg.pd.kp >= 0 and cfg.pd.kd >= 0):
             raise ConfigError(f"controller.pd: gains must be finite and >= 0, got kp={cfg.pd.kp}, kd={cfg.pd.kd}")
-        if not members:
-            raise ConfigError("controller.members: list at least one controller; allowed: " + ", ".join(sorted(reg)))
+        self.layout = stack_layout(cfg)  # checks the mix, granularity, member names and kinds
         self.num_envs = num_envs
         self.kp, self.kd = float(cfg.pd.kp), float(cfg.pd.kd)
         self.members: dict[str, Controller] = {}
         for name, params in members.items():
-            if name not in reg:
-                raise ConfigError(f"controller.members.{name}: unknown controller; allowed: {', '.join(sorted(reg))}")
             cls = reg[name]
             self.members[name] = cls(num_envs, _make_params(cls, name, params), dt)
             self.members[name].tau_limits = np.asarray(tau_limits, dtype=float)
-        for name, m in self.members.items():
-            if m.kind != "torque" and m.kind not in CONVERTERS:
-                raise ConfigError(
-                    f"controller.members.{name}: kind {m.kind!r} has no converter to torque; "
-                    f"allowed kinds: torque, {', '.join(CONVERTERS)}"
-                )
         slots = GRANULARITY_SLOTS[cfg.granularity]
         pos = [n for n, m in self.members.items() if m.kind == "position"]
         tq = [n for n, m in self.members.items() if m.kind == "torque"]
@@ -133,9 +182,8 @@ class ControllerStack:
         self.ablation = ablation
         for kind in ABLATIONS[ablation]:
             self._switch_off(kind)
-        dims = [m.action_dim for m in self.members.values()]
-        self._splits = np.cumsum(dims + [g.num_logits for g in self._groups()])[:-1]
-        self.action_dim = int(sum(dims) + sum(g.num_logits for g in self._groups()))
+        self._splits = np.cumsum([w for _, w in self.layout.parts])[:-1]
+        self.action_dim = self.layout.action_dim
         self.tau_limits = np.asarray(tau_limits, dtype=float)
         self.q_star = np.tile(robot.DEFAULT_JOINT_POS, (num_envs, 1))
 
@@ -152,9 +200,7 @@ class ControllerStack:
 
     def action_layout(self) -> dict[str, slice]:
         """Name -> slice of the action vector: each member, then each group's logits."""
-        names = list(self.members) + [f"logits/{g.names[0]}" for g in self._groups()]
-        bounds = [0, *self._splits.tolist(), self.action_dim]
-        return {n: slice(a, b) for n, a, b in zip(names, bounds[:-1], bounds[1:]) if b > a}
+        return self.layout.action_slices()
 
     def reset(self, ids: np.ndarray, state: RobotState) -> None:
         for m in self.members.values():

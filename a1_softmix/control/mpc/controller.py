@@ -41,10 +41,10 @@ from a1_softmix.control.mpc.qp import QPConfig, SparseMPC
 from a1_softmix.rotations import matrix_to_rpy, quat_to_matrix
 from a1_softmix.sim.state import RobotState
 
+# Neutral toe position under each hip in the trunk frame (the thigh sits l0 outward).
 SOLVE_TIMES_LEN = 8192  # slots of the solve_times ring buffer
 
 _Z = np.array([0.0, 0.0, 1.0])
-# Neutral toe position under each hip in the trunk frame (the thigh sits l0 outward).
 _NEUTRAL = robot.HIP_OFFSETS + np.outer(robot.LEG_SIDE, [0.0, robot.L0, 0.0])  # (4, 3)
 
 
@@ -78,6 +78,8 @@ class MPCController(Controller):
 
     kind = "torque"
     needs_base_state = True
+    action_dim = 0
+    metric_names = ("mpc_qp_fallbacks",)
 
     @dataclass
     class Params:
@@ -178,10 +180,6 @@ class MPCController(Controller):
         # returns the written part.
         self.solve_times = np.full(SOLVE_TIMES_LEN, np.nan)
         self._solve_count = 0  # solves written so far (next slot: count mod length)
-
-    @property
-    def action_dim(self) -> int:
-        return 0
 
     # -- protocol ---------------------------------------------------------------------
 
