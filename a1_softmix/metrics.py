@@ -11,8 +11,21 @@ def first_episode_mask(done: np.ndarray) -> np.ndarray:
     return after == 0
 
 
+def flight_steps(contact: np.ndarray) -> list[int]:
+    """Lengths [policy steps] of one foot's flight phases that end in a touchdown.
+
+    A flight is a run of steps out of contact between two steps in contact; steps in the
+    air before the first contact or after the last one are no flight.
+
+    Args:
+        contact: (T,) bool contact of one foot per step.
+    """
+    down = np.flatnonzero(np.asarray(contact, dtype=bool))
+    return [int(g) for g in np.diff(down) - 1 if g > 0]
+
+
 def air_times(contact: np.ndarray, dt: float, valid: np.ndarray | None = None) -> list[float]:
-    """Durations [s] of each foot's flight phases that end in a touchdown.
+    """Durations [s] of each foot's flight phases that end in a touchdown (``flight_steps``).
 
     Args:
         contact: (T, n, 4) bool foot contact per policy step.
@@ -20,20 +33,7 @@ def air_times(contact: np.ndarray, dt: float, valid: np.ndarray | None = None) -
     """
     T, n, feet = contact.shape
     valid = np.ones((T, n), bool) if valid is None else valid
-    out = []
-    for r in range(n):
-        for f in range(feet):
-            c = contact[valid[:, r], r, f]
-            run = 0
-            seen_contact = False
-            for x in c:
-                if x:
-                    if run and seen_contact:
-                        out.append(run * dt)
-                    run, seen_contact = 0, True
-                else:
-                    run += 1
-    return out
+    return [steps * dt for r in range(n) for f in range(feet) for steps in flight_steps(contact[valid[:, r], r, f])]
 
 
 def rmse(err: np.ndarray, mask: np.ndarray) -> float:

@@ -2,7 +2,7 @@
 
 import numpy as np
 
-from a1_softmix.metrics import air_times, first_episode_mask, rmse, running_air_time
+from a1_softmix.metrics import air_times, first_episode_mask, flight_steps, rmse, running_air_time
 
 
 def test_first_episode_mask_stops_after_each_robots_first_done():
@@ -33,6 +33,14 @@ def test_air_times_stop_at_the_end_of_each_robots_first_episode():
     valid = np.array([[1], [1], [1], [0], [0], [0]], bool)
     assert air_times(c, 0.02) == [0.06]
     assert air_times(c, 0.02, valid) == []
+
+
+def test_flight_steps_are_the_gaps_between_contacts():
+    # up 2 (before any contact: no flight), down, up 3, down down, up 1, down, up 2 (no touchdown)
+    c = [0, 0, 1, 0, 0, 0, 1, 1, 0, 1, 0, 0]
+    assert flight_steps(np.array(c, bool)) == [3, 1]
+    assert flight_steps(np.zeros(5, bool)) == [] and flight_steps(np.ones(5, bool)) == []
+    assert flight_steps(np.array([], bool)) == []
 
 
 def test_running_air_time_resets_at_contact():
