@@ -20,7 +20,7 @@ import numpy as np
 from a1_softmix import robot
 from a1_softmix.rotations import rotate_inverse
 
-ROBOT_WEIGHT = 12.458 * robot.GRAVITY  # [N], total URDF mass × g
+ROBOT_WEIGHT = robot.mass() * robot.GRAVITY  # [N], total URDF mass × g
 HISTORY = 4  # joint-position history length (policy steps)
 
 

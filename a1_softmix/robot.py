@@ -6,6 +6,11 @@ so index ``3 * leg + j``. Angles in rad, torques in N·m, lengths in m.
 
 from __future__ import annotations
 
+import math
+import os
+import xml.etree.ElementTree as ET
+from functools import lru_cache
+
 import numpy as np
 
 URDF = "a1/a1.urdf"  # relative to pybullet_data.getDataPath()
@@ -44,3 +49,20 @@ DEFAULT_JOINT_POS = np.tile([0.0, 0.9, -1.8], NUM_LEGS)  # (12,) [rad]
 STANDING_HEIGHT = 0.2486 + TOE_RADIUS + 0.0005
 
 GRAVITY = 9.81  # [m/s^2]
+
+
+def urdf_path() -> str:
+    """Absolute path of ``URDF`` in pybullet_data (the data package only; no engine is imported)."""
+    import pybullet_data
+
+    return os.path.join(pybullet_data.getDataPath(), URDF)
+
+
+@lru_cache(maxsize=1)
+def mass() -> float:
+    """Total mass of the robot [kg]: every link's ``<inertial><mass>`` in the URDF, summed.
+
+    The one source of the robot's weight (mass × GRAVITY [N]) for the observations and the MPC.
+    """
+    links = ET.parse(urdf_path()).getroot().iterfind("link/inertial/mass")
+    return math.fsum(float(m.get("value")) for m in links)

@@ -59,7 +59,7 @@ def _read_urdf(joint_pos: tuple[float, ...]) -> tuple[float, tuple, tuple, tuple
             links.append((mass, pos, R @ np.diag(diag) @ R.T))
     finally:
         pb.disconnect(cid)
-    mass = sum(m for m, _, _ in links)
+    mass = robot.mass()  # the same links' masses, summed once for the whole package
     com = sum(m * p for m, p, _ in links) / mass
     inertia = np.zeros((3, 3))
     for m, p, I in links:  # parallel-axis theorem about the whole COM
