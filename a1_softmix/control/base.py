@@ -7,8 +7,10 @@ torques (kind ``torque``, N·m), shape (n, 12). Position outputs are turned into
 by the stack's PD converter.
 
 Adding a controller: write a module with a class decorated by ``@register("name")``
-and a ``Params`` dataclass, import it in ``control/registry.py``, and list it in a
-YAML file under conf/controller/.
+and a ``Params`` dataclass (its defaults are the only ones written), import it in
+``control/registry.py``, and list it in a YAML file under conf/controller/. A YAML that
+should record every parameter in the run's config composes the defaults in with
+``- /controller_params/<name>@members.<name>`` (as mpc.yaml does).
 """
 
 from __future__ import annotations
