@@ -49,7 +49,7 @@ from a1_softmix.config import CONF_DIR, batch_spec, register_configs, validate
 from a1_softmix.envs.batch import buffer_spec, make_worlds
 from a1_softmix.envs.pool import RobotPool
 from a1_softmix.envs.vecenv import A1VecEnv
-from a1_softmix.sim.bullet import pb
+from a1_softmix.sim.pybullet_engine.bullet import pb
 from a1_softmix.sim.actuator import Actuator
 
 # robots: one worker's share of a paper run (256 robots / 2 workers), so the fixed per-step

@@ -29,6 +29,21 @@ def matrix_to_rpy(R: np.ndarray) -> np.ndarray:
     return np.stack([roll, pitch, yaw], -1)
 
 
+def rotate(quat: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """Body vectors v (..., 3) into the world frame of quat (..., 4): R(q) v."""
+    xyz, w = quat[..., :3], quat[..., 3:4]
+    t = 2.0 * np.cross(xyz, v)
+    return v + w * t + np.cross(xyz, t)
+
+
+def quat_mul(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Hamilton product a ⊗ b of quaternions (..., 4): the rotation b, then a."""
+    ax, ay, az, aw = np.moveaxis(np.asarray(a, dtype=np.float64), -1, 0)
+    bx, by, bz, bw = np.moveaxis(np.asarray(b, dtype=np.float64), -1, 0)
+    return np.stack([aw * bx + ax * bw + ay * bz - az * by, aw * by - ax * bz + ay * bw + az * bx,
+                     aw * bz + ax * by - ay * bx + az * bw, aw * bw - ax * bx - ay * by - az * bz], axis=-1)
+
+
 def rotate_inverse(quat: np.ndarray, v: np.ndarray) -> np.ndarray:
     """World vectors v (..., 3) into the body frame of quat (..., 4): R(q)^T v."""
     xyz, w = quat[..., :3], quat[..., 3:4]

@@ -14,7 +14,7 @@ def test_mass_is_the_urdf_link_masses_summed_by_hand():
 
 
 def test_mass_matches_pybullets_link_masses():
-    from a1_softmix.sim.bullet import pb
+    from a1_softmix.sim.pybullet_engine.bullet import pb
 
     cid = pb.connect(pb.DIRECT)
     try:

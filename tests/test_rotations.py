@@ -55,3 +55,19 @@ def test_yaw_quat_rotates_about_z_by_yaw(yaw):
     c, s = np.cos(yaw), np.sin(yaw)
     np.testing.assert_allclose(R, [[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]], atol=1e-15)
     np.testing.assert_allclose(matrix_to_rpy(R), [0.0, 0.0, yaw], atol=1e-12)
+
+
+def test_rotate_is_the_matrix_and_quat_mul_composes_rotations():
+    from a1_softmix.rotations import quat_mul, rotate
+
+    rng = np.random.default_rng(5)
+    a, b = rng.normal(size=(2, 6, 4))
+    a /= np.linalg.norm(a, axis=-1, keepdims=True)
+    b /= np.linalg.norm(b, axis=-1, keepdims=True)
+    v = rng.normal(size=(6, 3))
+    np.testing.assert_allclose(rotate(a, v), np.einsum("nij,nj->ni", quat_to_matrix(a), v), atol=1e-12)
+    # a ⊗ b rotates by b first, then by a
+    np.testing.assert_allclose(quat_to_matrix(quat_mul(a, b)), quat_to_matrix(a) @ quat_to_matrix(b), atol=1e-12)
+    # a quarter turn about z twice is a half turn: (0, 0, 1, 0)
+    q = np.array([0.0, 0.0, np.sin(np.pi / 4), np.cos(np.pi / 4)])
+    np.testing.assert_allclose(quat_mul(q, q), [0.0, 0.0, 1.0, 0.0], atol=1e-12)

@@ -4,19 +4,11 @@ inertial frame, the frame in which every engine reports the base (PyBullet's con
 from __future__ import annotations
 
 import functools
-import os
 import xml.etree.ElementTree as ET
 
 import numpy as np
 
-from a1_softmix import robot
-
-
-def urdf_path() -> str:
-    """Absolute path of the A1 URDF shipped with pybullet_data (a data package, no engine)."""
-    import pybullet_data  # the data files only; importing it starts no physics
-
-    return os.path.join(pybullet_data.getDataPath(), robot.URDF)
+from a1_softmix.robot import urdf_path
 
 
 def _mat_to_quat(r: np.ndarray) -> np.ndarray:

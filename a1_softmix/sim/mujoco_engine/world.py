@@ -16,7 +16,7 @@ import mujoco
 from mujoco import rollout
 
 from a1_softmix import robot
-from a1_softmix.rotations import rotate
+from a1_softmix.rotations import quat_mul, rotate
 from a1_softmix.sanity import COL
 from a1_softmix.sim.mujoco_engine.model import build_model
 from a1_softmix.sim.state import FOOT_CONTACT_N, RobotState
@@ -24,14 +24,6 @@ from a1_softmix.sim.urdf import trunk_inertial_frame
 
 STATE = mujoco.mjtState.mjSTATE_FULLPHYSICS  # what a robot's row holds (time, qpos, qvel, ...)
 CTRL = mujoco.mjtState.mjSTATE_CTRL
-
-
-def _quat_mul(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Hamilton product of quaternions (..., 4) x y z w."""
-    ax, ay, az, aw = np.moveaxis(a, -1, 0)
-    bx, by, bz, bw = np.moveaxis(b, -1, 0)
-    return np.stack([aw * bx + ax * bw + ay * bz - az * by, aw * by - ax * bz + ay * bw + az * bx,
-                     aw * bz + ax * by - ay * bx + az * bw, aw * bw - ax * bx - ay * by - az * bz], axis=-1)
 
 
 class MujocoWorld:
@@ -95,7 +87,7 @@ class MujocoWorld:
         m, d = self.model, self.scratch
         for k, i in enumerate(idx):
             mujoco.mj_resetData(m, d)
-            link = _quat_mul(np.asarray(base_quat[k], float), self.inertial_quat_inv)  # link frame
+            link = quat_mul(np.asarray(base_quat[k], float), self.inertial_quat_inv)  # link frame
             arm = rotate(link, self.com)
             d.qpos[0:3] = np.asarray(base_pos[k]) - arm
             d.qpos[3:7] = [link[3], link[0], link[1], link[2]]  # MuJoCo's w x y z
@@ -140,7 +132,7 @@ class MujocoWorld:
         arm = rotate(link, np.broadcast_to(self.com, (self.n, 3)))
         w = rotate(link, qvel[:, 3:6])
         state.base_pos[sl] = qpos[:, 0:3] + arm
-        state.base_quat[sl] = _quat_mul(link, np.broadcast_to(self.inertial_quat, (self.n, 4)))
+        state.base_quat[sl] = quat_mul(link, np.broadcast_to(self.inertial_quat, (self.n, 4)))
         state.base_ang_vel[sl] = w
         state.base_lin_vel[sl] = qvel[:, 0:3] + np.cross(w, arm)
 

@@ -1,6 +1,6 @@
 """``pybullet`` imported without its 'pybullet build time' banner on stderr.
 
-Import it as ``from a1_softmix.sim.bullet import pb, pybullet_data``, so one-line
+Import it as ``from a1_softmix.sim.pybullet_engine.bullet import pb, pybullet_data``, so one-line
 error messages stay one line.
 """
 
