@@ -44,3 +44,11 @@ def trunk_inertial_frame() -> tuple[np.ndarray, np.ndarray]:
     for col, axis in enumerate(order):
         r[:, axis] = vecs[:, col] * np.sign(vecs[axis, col])
     return com, _mat_to_quat(r)
+
+
+def link_inertias(joint_pos):
+    """Every link's mass, COM and inertia with the legs at joint_pos (12,) [rad]
+    (pybullet_engine/links.py: PyBullet reads the URDF and does the kinematics)."""
+    from a1_softmix.sim.pybullet_engine.links import link_inertias as read
+
+    return read(joint_pos)

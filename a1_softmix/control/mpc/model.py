@@ -8,7 +8,7 @@ from functools import lru_cache
 import numpy as np
 
 from a1_softmix import robot
-from a1_softmix.rotations import quat_to_matrix
+from a1_softmix.sim.urdf import link_inertias
 
 
 @dataclass(frozen=True)
@@ -30,35 +30,7 @@ class BodyModel:
 
 @lru_cache(maxsize=4)
 def _read_urdf(joint_pos: tuple[float, ...]) -> tuple[float, tuple, tuple, tuple]:
-    from a1_softmix.sim.pybullet_engine.bullet import pb
-    from a1_softmix.sim.pybullet_engine.bullet import pybullet_data
-
-    cid = pb.connect(pb.DIRECT)
-    try:
-        pb.setAdditionalSearchPath(pybullet_data.getDataPath(), physicsClientId=cid)
-        body = pb.loadURDF(robot.URDF, [0, 0, 1], physicsClientId=cid)
-        names = {
-            pb.getJointInfo(body, j, physicsClientId=cid)[1].decode(): j
-            for j in range(pb.getNumJoints(body, physicsClientId=cid))
-        }
-        for name, angle in zip(robot.JOINT_NAMES, joint_pos):
-            pb.resetJointState(body, names[name], angle, physicsClientId=cid)
-        base_pos, base_orn = pb.getBasePositionAndOrientation(body, physicsClientId=cid)
-        R_base = quat_to_matrix(base_orn)
-        links = []  # (mass, COM world, inertia world) of every link, base first
-        for link in range(-1, pb.getNumJoints(body, physicsClientId=cid)):
-            info = pb.getDynamicsInfo(body, link, physicsClientId=cid)
-            mass, diag = info[0], np.array(info[2])
-            if link == -1:
-                trunk_com = tuple(info[3])
-                pos = np.array(base_pos)
-                R = R_base @ quat_to_matrix(info[4])  # principal axes of the trunk
-            else:
-                ls = pb.getLinkState(body, link, computeForwardKinematics=True, physicsClientId=cid)
-                pos, R = np.array(ls[0]), quat_to_matrix(ls[1])  # COM frame
-            links.append((mass, pos, R @ np.diag(diag) @ R.T))
-    finally:
-        pb.disconnect(cid)
+    base_pos, R_base, trunk_com, links = link_inertias(joint_pos)
     mass = robot.mass()  # the same links' masses, summed once for the whole package
     com = sum(m * p for m, p, _ in links) / mass
     inertia = np.zeros((3, 3))
@@ -74,7 +46,7 @@ def _read_urdf(joint_pos: tuple[float, ...]) -> tuple[float, tuple, tuple, tuple
 def body_model(joint_pos: np.ndarray = robot.DEFAULT_JOINT_POS) -> BodyModel:
     """Read mass, composite inertia and COM offset from pybullet_data's A1 URDF.
 
-    Uses its own PyBullet DIRECT client (no simulator is needed); cached per pose.
+    The links' poses come from the engine behind sim/urdf.py; cached per pose.
 
     Args:
         joint_pos: (12,) pose of the legs [rad], robot joint order.
