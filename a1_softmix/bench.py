@@ -25,7 +25,10 @@ Measured in one run, so the ratios compare like with like on the same machine st
   mpc      the convex MPC: solve time per robot (median, p99) and control steps/s;
   check    the prediction checked: a real velocity/proposed training of
            ``bench.check_iterations`` iterations per terrain at paper scale (256 robots,
-           env.num_workers of the config), whose own summary.json gives its s_per_it.
+           env.num_workers of the config), whose own summary.json gives its s_per_it; and
+           the same on flat ground in MuJoCo (check_flat_mujoco_*);
+  mujoco   the train-like flat case and the standing loop in MuJoCo (env.sim.engine=mujoco),
+           beside PyBullet's in the same round: mujoco_over_pybullet_*.
 The throughput cases run in ``bench.repeats`` interleaved rounds (medians; ratios per round).
 Writes results/bench.json (or bench.out=PATH). Run it on an otherwise idle machine.
 """
@@ -49,7 +52,6 @@ from a1_softmix.config import CONF_DIR, batch_spec, register_configs, validate
 from a1_softmix.envs.batch import buffer_spec, make_worlds
 from a1_softmix.envs.pool import RobotPool
 from a1_softmix.envs.vecenv import A1VecEnv
-from a1_softmix.sim.pybullet_engine.bullet import pb
 from a1_softmix.sim.actuator import Actuator
 
 # robots: one worker's share of a paper run (256 robots / 2 workers), so the fixed per-step
@@ -93,26 +95,28 @@ def compose_cfg(*overrides: str):
 
 
 def standing_loop(cfg, n: int, steps: int) -> float:
-    """Robot substeps/s of read joints -> PD to the standing pose -> torque -> step."""
+    """Robot substeps/s of read joints -> PD to the standing pose -> torque -> step, through
+    the World protocol of ``env.sim.engine``."""
     spec = batch_spec(cfg, n, 0)
-    worlds = [w for w, _ in make_worlds(spec, 0, n, Actuator(spec.actuator))]  # the env's clamp and rotors
+    worlds = make_worlds(spec, 0, n, Actuator(spec.actuator))  # the env's clamp and rotors
     kp, kd = 55.0, 2.0
     try:
+        for w, sl in worlds:
+            k = sl.stop - sl.start
+            w.reset_robots(np.arange(k), np.c_[w.spawn, np.full(k, robot.STANDING_HEIGHT)],
+                           np.tile([0.0, 0.0, 0.0, 1.0], (k, 1)), np.tile(robot.DEFAULT_JOINT_POS, (k, 1)))
+        q, dq = np.zeros((n, 12)), np.zeros((n, 12))
         t0 = time.perf_counter()
         for _ in range(steps * spec.sim.decimation):
-            for w in worlds:
-                for b in w.bodies:
-                    js = pb.getJointStates(b, w.joint_ids, physicsClientId=w.client)
-                    q = np.array([s[0] for s in js])
-                    dq = np.array([s[1] for s in js])
-                    tau = np.clip(kp * (robot.DEFAULT_JOINT_POS - q) - kd * dq, -robot.TORQUE_LIMITS,
-                                  robot.TORQUE_LIMITS)
-                    pb.setJointMotorControlArray(b, w.joint_ids, pb.TORQUE_CONTROL, forces=tau.tolist(),
-                                                 physicsClientId=w.client)
+            for w, sl in worlds:
+                w.read_joints(q[sl], dq[sl])
+                tau = np.clip(kp * (robot.DEFAULT_JOINT_POS - q[sl]) - kd * dq[sl], -robot.TORQUE_LIMITS,
+                              robot.TORQUE_LIMITS)
+                w.apply_torques(tau)
                 w.step()
         return n * steps * spec.sim.decimation / (time.perf_counter() - t0)
     finally:
-        for w in worlds:
+        for w, _ in worlds:
             w.close()
 
 
@@ -218,7 +222,7 @@ def mpc_rate(n: int, seconds: float) -> dict:
             "mpc_fell": int(buf["terminated"].sum())}
 
 
-def check_run(terrain: str, iterations: int, overrides: list[str]) -> dict:
+def check_run(terrain: str, iterations: int, overrides: list[str], tag: str | None = None) -> dict:
     """s_per_it of a real training of ``iterations`` iterations (velocity, proposed, paper
     scale), from the summary.json the run writes itself; run in a fresh directory."""
     import subprocess
@@ -230,8 +234,10 @@ def check_run(terrain: str, iterations: int, overrides: list[str]) -> dict:
                f"hydra.run.dir={tmp}", *overrides]
         subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL)
         speed = json.loads((Path(tmp) / "summary.json").read_text())["speed"]
-    return {f"check_{terrain}_s_per_it": speed["s_per_it"], f"check_{terrain}_collect_s_per_it": speed["collect_s_per_it"],
-            f"check_{terrain}_learn_s_per_it": speed["learn_s_per_it"]}
+    tag = tag or terrain
+    return {f"check_{tag}_s_per_it": speed["s_per_it"], f"check_{tag}_collect_s_per_it": speed["collect_s_per_it"],
+            f"check_{tag}_learn_s_per_it": speed["learn_s_per_it"],
+            f"check_{tag}_minutes_2000_it": speed["s_per_it"] * 2000 / 60.0}
 
 
 def usage() -> str:
@@ -264,6 +270,8 @@ def main(argv: list[str]) -> dict:
     flat = compose_cfg(*overrides)
     uneven = compose_cfg("terrain=uneven", *overrides)
     ideal = compose_cfg("actuator=ideal", *overrides)
+    # the second engine, on the same config (the bare replay records PyBullet calls: no MuJoCo case)
+    mujoco = compose_cfg("env.sim.engine=mujoco", *[o for o in overrides if not o.startswith("env.sim.engine=")])
     n, steps = opts["robots"], opts["steps"]
     # Throughput cases, run ``repeats`` times in interleaved rounds: this VM's speed drifts by
     # up to 1.7x between minutes, so each ratio is taken within a round, and every figure
@@ -288,6 +296,8 @@ def main(argv: list[str]) -> dict:
         "pool1_ideal_substeps_per_s": lambda: pool_rate(ideal, n, steps, 1),
         "train_like_flat_substeps_per_s": lambda: pool_rate(flat, n, steps, 2, train_like_actions),
         "train_like_uneven_substeps_per_s": lambda: pool_rate(uneven, n, steps, 2, train_like_actions),
+        "train_like_flat_mujoco_substeps_per_s": lambda: pool_rate(mujoco, n, steps, 2, train_like_actions),
+        "standing_mujoco_substeps_per_s": lambda: standing_loop(mujoco, n, steps),
     }
     ratios = {
         "pool_over_bare": ("pool1_substeps_per_s", "bare_substeps_per_s"),
@@ -297,6 +307,8 @@ def main(argv: list[str]) -> dict:
         "uneven_over_flat": ("pool2_uneven_substeps_per_s", "pool2_substeps_per_s"),
         "actuator_over_ideal": ("pool1_substeps_per_s", "pool1_ideal_substeps_per_s"),
         "train_like_uneven_over_flat": ("train_like_uneven_substeps_per_s", "train_like_flat_substeps_per_s"),
+        "mujoco_over_pybullet_train_like": ("train_like_flat_mujoco_substeps_per_s", "train_like_flat_substeps_per_s"),
+        "mujoco_over_pybullet_standing": ("standing_mujoco_substeps_per_s", "bare_standing_substeps_per_s"),
     }
     rounds = []
     for r in range(opts["repeats"]):
@@ -313,6 +325,8 @@ def main(argv: list[str]) -> dict:
     if opts["check_iterations"] > 0:
         stages += [(f"check_{t}", lambda t=t: check_run(t, opts["check_iterations"], overrides))
                    for t in ("flat", "uneven")]
+        stages += [("check_flat_mujoco", lambda: check_run("flat", opts["check_iterations"],
+                                                         [*overrides, "env.sim.engine=mujoco"], tag="flat_mujoco"))]
     for name, fn in stages:
         t0 = time.perf_counter()
         out.update(fn())
@@ -330,7 +344,8 @@ def main(argv: list[str]) -> dict:
     out["targets"] = {"pool_over_bare": ">= 0.9", "scaling_2_over_1": ">= 1.8", "uneven_over_flat": ">= 0.5",
                       "actuator_over_ideal": ">= 0.95", "train_like_uneven_over_flat": ">= 0.67",
                       "paper_run_minutes_flat": "<= 35", "peak_rss_mb_256": "<= 2000",
-                      "mpc_solve_ms_median": "<= 0.7", "bare_replay_max_q_diff": "== 0"}
+                      "mpc_solve_ms_median": "<= 0.7", "bare_replay_max_q_diff": "== 0",
+                      "mujoco_over_pybullet_train_like": ">= 3", "check_flat_mujoco_minutes_2000_it": "<= 35"}
     out["setup"] = {
         "command": "python -m a1_softmix.bench " + " ".join(argv), "commit": cli.git_commit(),
         "robots": n, "steps": steps, "robots_per_world": flat.env.sim.robots_per_world,

@@ -66,9 +66,9 @@ def record(spec: BatchSpec, actions: np.ndarray) -> Recording:
 def _wrap(w: World, k: int, rec: Recording) -> None:
     apply, reset, read = w.apply_torques, w.reset_robots, w.read_joints
 
-    def apply_torques(tau):
-        rec.calls.append((k, "tau", np.array(tau)))
-        apply(tau)
+    def apply_torques(tau, damping=None):
+        rec.calls.append((k, "tau", (np.array(tau), None if damping is None else np.array(damping))))
+        apply(tau, damping)
 
     def reset_robots(idx, *args, **kw):
         if kw:  # base velocities: the batch never sets them, and the replay would not either
@@ -96,7 +96,7 @@ def replay(rec: Recording) -> tuple[float, float]:
         for k, kind, p in rec.calls:
             w = worlds[k]
             if kind == "tau":
-                w.apply_torques(p)
+                w.apply_torques(*p)
                 w.step()
                 w.read_joints(qs[k], dqs[k])
             elif kind == "reset":
