@@ -81,6 +81,14 @@ def build_model(sim, terrain: terrain_mod.TerrainConfig, half_extent: float, arm
     for name in robot.JOINT_NAMES:
         spec.add_actuator(name=f"{name}_back_emf", target=name, trntype=mujoco.mjtTrn.mjTRN_JOINT,
                           gaintype=mujoco.mjtGain.mjGAIN_AFFINE, gainprm=[0.0, 0.0, -1.0] + [0.0] * 7)
+    # Contact sensors, returned by every rollout step: each toe's net ground force (found,
+    # force in world axes, the force the toe exerts on the ground) and whether the trunk
+    # touches the ground. intprm: (data bits found|force, reduce netforce, one slot).
+    for toe in robot.TOE_LINK_NAMES:
+        spec.add_sensor(name=f"{toe}_ground", type=mujoco.mjtSensor.mjSENS_CONTACT, objtype=mujoco.mjtObj.mjOBJ_BODY,
+                        objname=toe, reftype=mujoco.mjtObj.mjOBJ_BODY, refname="world", intprm=[3, 3, 1])
+    spec.add_sensor(name="trunk_ground", type=mujoco.mjtSensor.mjSENS_CONTACT, objtype=mujoco.mjtObj.mjOBJ_BODY,
+                    objname="trunk", reftype=mujoco.mjtObj.mjOBJ_BODY, refname="world", intprm=[1, 0, 1])
     world = spec.worldbody
     plane = world.add_geom(type=mujoco.mjtGeom.mjGEOM_PLANE, size=[0.0, 0.0, 1.0], pos=[0.0, 0.0, terrain.plane_z],
                            name="ground_plane")

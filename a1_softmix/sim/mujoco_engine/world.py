@@ -98,6 +98,7 @@ class MujocoWorld:
             d.qvel[3:6] = rotate(link * np.array([-1.0, -1.0, -1.0, 1.0]), ang)  # free joint: link axes
             mujoco.mj_getState(m, d, self.state[i], STATE)
             self.ctrl[i] = 0.0
+            self._sensor[i] = 0.0  # no contact solved yet
 
     def apply_torques(self, tau: np.ndarray, damping: np.ndarray | None = None) -> None:
         """tau: (n, 12) [N·m] joint torques for the next step; damping: (n, 12) [N·m·s/rad] or
@@ -137,8 +138,8 @@ class MujocoWorld:
         state.base_lin_vel[sl] = qvel[:, 0:3] + np.cross(w, arm)
 
     def _contacts(self, d):
-        """Robot-ground contacts in d: (slots (c,), forces on the robot (c, 3) world axes [N],
-        normal forces (c,) [N])."""
+        """Robot-ground contacts in d, for the sanity figures: (slots (c,), forces on the robot
+        (c, 3) world axes [N], normal forces (c,) [N])."""
         nc = d.ncon
         if nc == 0:
             return np.zeros(0, int), np.zeros((0, 3)), np.zeros(0)
@@ -155,16 +156,12 @@ class MujocoWorld:
         return self.geom_slot[rgeom], world, f[:, 0]
 
     def read_contacts(self, foot_force: np.ndarray, trunk_contact: np.ndarray) -> None:
-        """Fill foot_force (n, 4, 3) [N, world axes] and trunk_contact (n,) bool in place."""
-        foot_force[:] = 0.0
-        trunk_contact[:] = False
-        for i in range(self.n):
-            slots, f, _ = self._contacts(self._load(i))
-            for s in range(robot.NUM_LEGS):
-                on = slots == s
-                if on.any():
-                    foot_force[i, s] = f[on].sum(axis=0)
-            trunk_contact[i] = bool((slots == -1).any())
+        """Fill foot_force (n, 4, 3) [N, world axes, on the robot] and trunk_contact (n,) bool in
+        place, from the contact sensors of the last step (mujoco_engine/model.py): computed at
+        the step's start, as PyBullet reports the contacts its last step solved."""
+        toes = self._sensor[:, 0, : 4 * robot.NUM_LEGS].reshape(self.n, robot.NUM_LEGS, 4)
+        foot_force[:] = -toes[..., 1:]  # the sensor gives the toe's force on the ground
+        trunk_contact[:] = self._sensor[:, 0, 4 * robot.NUM_LEGS] > 0
 
     def read_sanity(self, rows: np.ndarray) -> None:
         """Fill the per-step columns of ``sanity.FIELDS`` that the world knows, as the PyBullet
