@@ -8,7 +8,7 @@ import sys
 from pathlib import Path
 
 from a1_softmix.config import CONF_DIR, group_options
-from a1_softmix.control.stack import ConfigError
+from a1_softmix.errors import ConfigError
 
 CHECKED_GROUPS = ("task", "terrain", "controller", "actuator", "scale", "env", "train", "eval", "experiment")
 

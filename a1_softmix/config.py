@@ -15,10 +15,11 @@ from typing import Any, Optional
 from hydra.core.config_store import ConfigStore
 from omegaconf import MISSING, OmegaConf
 
-from a1_softmix.control.stack import ABLATIONS, ConfigError, ControllerStack, StackConfig
+from a1_softmix.control.stack import ABLATIONS, ControllerStack, StackConfig
 from a1_softmix.envs.batch import BatchSpec, ResetNoise
-from a1_softmix.sim.actuator import Actuator, ActuatorConfig
+from a1_softmix.errors import ConfigError
 from a1_softmix.sim import terrain as terrain_mod
+from a1_softmix.sim.actuator import Actuator, ActuatorConfig
 from a1_softmix.sim.terrain import TerrainConfig
 from a1_softmix.sim.world import SimConfig
 from a1_softmix.tasks.task import Task, TaskConfig

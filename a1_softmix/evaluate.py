@@ -25,8 +25,9 @@ from omegaconf import OmegaConf
 
 from a1_softmix import cli, robot, sanity
 from a1_softmix.config import OLD_SETUP, EvalConfig, batch_spec, register_configs, validate
-from a1_softmix.control.stack import ConfigError, ControllerStack
+from a1_softmix.control.stack import ControllerStack
 from a1_softmix.envs.pool import RobotPool
+from a1_softmix.errors import ConfigError
 from a1_softmix.metrics import air_times, first_episode_mask, rmse, running_air_time
 from a1_softmix.observations import OBS_DIM
 from a1_softmix.policy import load_policy

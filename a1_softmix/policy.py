@@ -11,7 +11,7 @@ import torch
 from rsl_rl.models import MLPModel
 from tensordict import TensorDict
 
-from a1_softmix.control.stack import ConfigError
+from a1_softmix.errors import ConfigError
 
 Policy = Callable[[np.ndarray], np.ndarray]  # (n, obs_dim) float32 -> (n, num_actions)
 

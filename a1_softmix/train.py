@@ -22,8 +22,9 @@ from omegaconf import OmegaConf
 
 from a1_softmix import cli
 from a1_softmix.config import OLD_SETUP, batch_spec, register_configs, validate
-from a1_softmix.control.stack import ConfigError, ControllerStack
+from a1_softmix.control.stack import ControllerStack
 from a1_softmix.envs.vecenv import A1VecEnv
+from a1_softmix.errors import ConfigError
 from a1_softmix.runner import Runner, TrainingCSV, WeightsCSV, checkpoints, interrupt_once
 
 register_configs()

@@ -11,7 +11,7 @@ import pytest
 
 from a1_softmix import robot
 from a1_softmix.config import validate
-from a1_softmix.control.stack import ConfigError
+from a1_softmix.errors import ConfigError
 from a1_softmix.sanity import A1_JOINT_SPEED, COL
 from a1_softmix.sim.actuator import Actuator, ActuatorConfig, torque_speed_bounds
 from a1_softmix.sim.terrain import TerrainConfig

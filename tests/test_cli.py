@@ -244,7 +244,7 @@ def _train_checks(args: list[str], run_dir: Path) -> None:
 
 @pytest.mark.parametrize("args,message", BAD, ids=[m.split(":")[0] for _, m in BAD])
 def test_bad_training_input_is_rejected_naming_the_key(tmp_path, args, message):
-    from a1_softmix.control.stack import ConfigError
+    from a1_softmix.errors import ConfigError
 
     with pytest.raises(ConfigError) as e:
         _train_checks(args, tmp_path)

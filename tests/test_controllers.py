@@ -14,8 +14,9 @@ from a1_softmix import kinematics, robot
 from a1_softmix.control import base
 from a1_softmix.control.ik import IKController
 from a1_softmix.control.joint_position import JointPositionController
-from a1_softmix.control.stack import LOGIT_CLIP, ConfigError, ControllerStack, PDGains, StackConfig
+from a1_softmix.control.stack import LOGIT_CLIP, ControllerStack, PDGains, StackConfig
 from a1_softmix.control.torque import TorqueController
+from a1_softmix.errors import ConfigError
 from a1_softmix.sim.state import RobotState
 
 CONF = Path(__file__).resolve().parent.parent / "conf" / "controller"

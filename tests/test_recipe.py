@@ -156,7 +156,7 @@ NOW = {"train": "isaacgymenvs", "actuator": "a1_motor", "env.sim.dt": 0.0025, "e
 
 
 def test_an_old_checkpoint_counts_as_legged_gym_on_the_old_physics():
-    from a1_softmix.control.stack import ConfigError
+    from a1_softmix.errors import ConfigError
     from a1_softmix.config import OLD_SETUP
     from a1_softmix.train import check_setup
 
@@ -170,7 +170,7 @@ def test_an_old_checkpoint_counts_as_legged_gym_on_the_old_physics():
 
 
 def test_a_checkpoint_refuses_to_resume_under_another_actuator_or_physics_step():
-    from a1_softmix.control.stack import ConfigError
+    from a1_softmix.errors import ConfigError
     from a1_softmix.train import check_setup
 
     saved = {"recipe": "isaacgymenvs", "setup": NOW}
@@ -185,7 +185,7 @@ def test_a_checkpoint_refuses_to_resume_under_another_actuator_or_physics_step()
 
 def test_a_checkpoint_without_rotors_refuses_to_resume_with_them():
     """Records from before actuator.armature existed had no rotors: 0.0."""
-    from a1_softmix.control.stack import ConfigError
+    from a1_softmix.errors import ConfigError
     from a1_softmix.train import check_setup
 
     check_setup({"recipe": "isaacgymenvs", "setup": NOW}, {**NOW, "actuator.armature": 0.0}, "model_3.pt", "")

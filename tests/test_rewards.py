@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from omegaconf import OmegaConf
 
-from a1_softmix.control.stack import ConfigError
+from a1_softmix.errors import ConfigError
 from a1_softmix.tasks import rewards
 from a1_softmix.tasks.rewards import RewardInputs
 from a1_softmix.tasks.task import Task, TaskConfig

@@ -177,7 +177,7 @@ def test_clipped_heightfield_never_dips_below_the_plane(client):
     (True, 0.0, True), (True, -0.03, True), (True, 0.01, False), (False, 0.0, True), (False, -0.03, False),
 ])
 def test_plane_height_must_lie_at_or_below_the_fields_lowest_point(uneven, plane_z, ok):
-    from a1_softmix.control.stack import ConfigError
+    from a1_softmix.errors import ConfigError
 
     cfg = TerrainConfig(uneven=uneven, plane_z=plane_z)
     if ok:

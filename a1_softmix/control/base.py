@@ -19,13 +19,10 @@ from typing import Any, ClassVar
 import numpy as np
 
 from a1_softmix import robot
+from a1_softmix.errors import ConfigError
 from a1_softmix.sim.state import RobotState
 
 KINDS = ("position", "torque")
-
-
-class ConfigError(ValueError):
-    """A config value that is not allowed; the message names the key and the choices."""
 
 
 def config_vector(key: str, value, n: int) -> np.ndarray:

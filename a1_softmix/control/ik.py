@@ -7,8 +7,9 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from a1_softmix import kinematics, robot
-from a1_softmix.control.base import ConfigError, Controller, config_vector, register
+from a1_softmix.control.base import Controller, config_vector, register
 from a1_softmix.control.joint_position import affine
+from a1_softmix.errors import ConfigError
 
 
 def paper_to_hip_frame(p: np.ndarray) -> np.ndarray:

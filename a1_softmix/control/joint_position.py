@@ -7,7 +7,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from a1_softmix import robot
-from a1_softmix.control.base import ConfigError, Controller, config_vector, register
+from a1_softmix.control.base import Controller, config_vector, register
+from a1_softmix.errors import ConfigError
 
 
 def affine(action: np.ndarray, low: np.ndarray, high: np.ndarray) -> np.ndarray:

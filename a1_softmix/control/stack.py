@@ -23,7 +23,8 @@ from typing import Any
 import numpy as np
 
 from a1_softmix import robot
-from a1_softmix.control.base import ConfigError, Controller, registered  # noqa: F401  (ConfigError: re-exported)
+from a1_softmix.control.base import Controller, registered
+from a1_softmix.errors import ConfigError
 from a1_softmix.sim.state import RobotState
 
 MIXES = ("soft", "sum")

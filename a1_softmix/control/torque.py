@@ -8,7 +8,8 @@ from typing import Optional
 import numpy as np
 
 from a1_softmix import robot
-from a1_softmix.control.base import ConfigError, Controller, config_vector, register
+from a1_softmix.control.base import Controller, config_vector, register
+from a1_softmix.errors import ConfigError
 
 
 @register("torque")

@@ -23,7 +23,7 @@ from typing import Optional
 import numpy as np
 
 from a1_softmix import robot
-from a1_softmix.control.stack import ConfigError
+from a1_softmix.errors import ConfigError
 from a1_softmix.sim.rotors import ROTOR_CLAMP
 
 

@@ -57,7 +57,7 @@ def surface_heights(cfg: TerrainConfig, half_extent: float) -> np.ndarray:
 
 def check(cfg: TerrainConfig) -> None:
     """Raise ConfigError naming the key when the ground config is not allowed."""
-    from a1_softmix.control.stack import ConfigError
+    from a1_softmix.errors import ConfigError
 
     if cfg.grid <= 0 or cfg.height_range < 0:
         raise ConfigError("terrain.grid must be > 0 and terrain.height_range >= 0")

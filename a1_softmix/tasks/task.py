@@ -7,7 +7,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from a1_softmix.control.stack import ConfigError
+from a1_softmix.errors import ConfigError
 from a1_softmix.tasks.rewards import TERMS, RewardInputs
 
 COMMAND_KEYS = ("vx", "vy", "wz")

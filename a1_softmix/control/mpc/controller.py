@@ -33,11 +33,12 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from a1_softmix import kinematics, robot
-from a1_softmix.control.base import ConfigError, Controller, config_vector, register
+from a1_softmix.control.base import Controller, config_vector, register
 from a1_softmix.control.mpc import ground, swing
 from a1_softmix.control.mpc.gait import TrotGait
 from a1_softmix.control.mpc.model import body_model
 from a1_softmix.control.mpc.qp import QPConfig, SparseMPC
+from a1_softmix.errors import ConfigError
 from a1_softmix.sim.state import RobotState
 
 # Neutral toe position under each hip in the trunk frame (the thigh sits l0 outward).
