@@ -7,3 +7,8 @@ from __future__ import annotations
 class ConfigError(ValueError):
     """A config value, file or command that is not allowed; the message is one line that
     names the key (or file) and what is allowed."""
+
+
+class RunError(RuntimeError):
+    """A run that cannot go on (a dead worker, a full disk, a policy that emits NaN); the
+    message is one line that names the process, file or key. Entry points exit with 1."""

@@ -100,7 +100,14 @@ class ValueNormalizer(nn.Module):
 
 class BoundedPPO(PPO):
     """rsl-rl PPO plus rl_games' bounds loss (``bounds_loss_coef``) and optional value
-    normalisation (``normalize_value``). With both off it is plain PPO."""
+    normalisation (``normalize_value``). With both off it is plain PPO.
+
+    ``update_threads``: torch threads for ``update`` (None: leave them); afterwards the
+    thread count goes back to what it was, so the rollout's tiny MLP keeps its one thread
+    and no idle OpenMP thread spins on a core the physics workers need (runner.Runner).
+    """
+
+    update_threads: int | None = None
 
     def __init__(self, actor, critic, storage, bounds_loss_coef: float = 0.0, normalize_value: bool = False,
                  **kwargs) -> None:
@@ -121,6 +128,15 @@ class BoundedPPO(PPO):
         return output if self._normalized_values else self.value_normalizer.denormalize(output)
 
     def update(self) -> dict[str, float]:
+        before = torch.get_num_threads()
+        if self.update_threads:
+            torch.set_num_threads(self.update_threads)
+        try:
+            return self._update()
+        finally:
+            torch.set_num_threads(before)
+
+    def _update(self) -> dict[str, float]:
         if self.value_normalizer is not None:
             st, vn = self.storage, self.value_normalizer
             with torch.no_grad():

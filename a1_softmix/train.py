@@ -25,7 +25,9 @@ from a1_softmix.config import OLD_SETUP, batch_spec, register_configs, validate
 from a1_softmix.control.stack import ControllerStack
 from a1_softmix.envs.vecenv import A1VecEnv
 from a1_softmix.errors import ConfigError
-from a1_softmix.runner import Runner, TrainingCSV, WeightsCSV, checkpoints, interrupt_once
+from a1_softmix.checkpoints import checkpoints
+from a1_softmix.runner import Runner, interrupt_once
+from a1_softmix.training_log import TrainingCSV, WeightsCSV
 
 register_configs()
 
@@ -161,7 +163,7 @@ def main(cfg) -> dict | None:
         env.step_count = runner.current_learning_iteration * cfg.train.num_steps_per_env
         try:
             if not finished:  # the writers drop the rows past the checkpoint; a finished run keeps all
-                runner.logger.csv = TrainingCSV(run_dir / "training.csv", runner.current_learning_iteration)
+                runner.progress.csv = TrainingCSV(run_dir / "training.csv", runner.current_learning_iteration)
                 env.on_step = WeightsCSV(run_dir / "weights.csv", weight_names, cfg.train.weights_every_steps,
                                          env.step_count)
                 runner.learn_with_bar(cfg.train.max_iterations)

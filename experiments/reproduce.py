@@ -22,7 +22,7 @@ from pathlib import Path
 import pandas as pd
 
 from a1_softmix.config import controller_trainable
-from a1_softmix.runner import training_csv_from_tensorboard
+from a1_softmix.legacy_tensorboard import training_csv_from_tensorboard
 from experiments.plan import BASELINES, MPC_EVAL_SEEDS, SEEDS
 from experiments.report.runs import parse_run_name
 from experiments.report.traces import COLUMNS as TRACE_COLUMNS

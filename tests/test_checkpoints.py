@@ -12,7 +12,8 @@ import torch
 
 from rsl_rl.runners import OnPolicyRunner
 
-from a1_softmix.runner import Runner, checkpoints, interrupt_once
+from a1_softmix.checkpoints import checkpoints
+from a1_softmix.runner import Runner, interrupt_once
 
 
 class _Alg:

@@ -327,7 +327,7 @@ def test_training_csv_rebuilt_from_tensorboard_matches_the_one_the_trainer_wrote
 
     import pandas as pd
 
-    from a1_softmix.runner import training_csv_from_tensorboard
+    from a1_softmix.legacy_tensorboard import training_csv_from_tensorboard
 
     d = tmp_path / "run"
     shutil.copytree(_run_dir(trained), d)

@@ -52,7 +52,8 @@ def test_the_default_recipe_is_the_papers_and_legged_gym_keeps_the_old_settings(
     assert (a.learning_rate, a.desired_kl, a.entropy_coef, a.value_loss_coef) == (3e-4, 0.008, 0.0, 1.0)
     assert cfg.train.actor.distribution_cfg.init_std == 1.0
     old = make_cfg("+task=velocity", "train=legged_gym").train
-    assert old.recipe == "legged_gym" and old.algorithm.class_name == "PPO"
+    assert old.recipe == "legged_gym" and old.algorithm.class_name == "a1_softmix.ppo:BoundedPPO"
+    assert "bounds_loss_coef" not in old.algorithm and "normalize_value" not in old.algorithm  # plain PPO
     assert (old.algorithm.learning_rate, old.algorithm.entropy_coef, old.actor.distribution_cfg.init_std) == \
         (0.001, 0.01, 0.5)
 

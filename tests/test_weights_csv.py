@@ -1,8 +1,8 @@
-"""runner.WeightsCSV: the training weight record, across resumes."""
+"""training_log.WeightsCSV: the training weight record, across resumes."""
 
 from __future__ import annotations
 
-from a1_softmix.runner import WeightsCSV
+from a1_softmix.training_log import WeightsCSV
 
 
 def _rows(path):

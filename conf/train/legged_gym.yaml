@@ -11,7 +11,9 @@ torch_threads: 2
 weights_every_steps: 100
 export: jit
 algorithm:
-  class_name: PPO
+  # rsl-rl's PPO: BoundedPPO with its bounds loss and value normalisation off is plain PPO
+  # (it only adds the update's thread count, runner.Runner)
+  class_name: "a1_softmix.ppo:BoundedPPO"
   num_learning_epochs: 5
   num_mini_batches: 4
   clip_param: 0.2

@@ -24,7 +24,7 @@ import pandas as pd
 import yaml
 
 from a1_softmix.config import controller_trainable
-from a1_softmix.runner import checkpoints
+from a1_softmix.checkpoints import checkpoints
 from a1_softmix.sanity import BOUNDS, violations
 
 TASKS = ("velocity", "dash")
