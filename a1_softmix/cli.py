@@ -8,7 +8,7 @@ import sys
 from pathlib import Path
 
 from a1_softmix.config import CONF_DIR, group_options
-from a1_softmix.errors import ConfigError
+from a1_softmix.errors import ConfigError, RunError
 
 CHECKED_GROUPS = ("task", "terrain", "controller", "actuator", "scale", "env", "train", "eval", "experiment")
 
@@ -53,13 +53,81 @@ def check_argv(argv: list[str]) -> None:
     check_task_override(argv)
 
 
-def entry(main):
-    """Wrap a Hydra main: check argv first; turn ConfigError into one line and exit 2."""
+# Sections whose keys are free-form in the schema; their owners check added keys
+# (ControllerStack the members' Params, Task the rewards and commands, config.check_train
+# the PPO and network arguments).
+FREE_FORM = ("controller.members.", "task.rewards.", "task.commands.", "train.algorithm.", "train.actor.",
+             "train.critic.")
+
+
+def _flat_keys(node, prefix: str = "") -> list[str]:
+    from omegaconf import DictConfig
+
+    out = []
+    for k in node.keys() if isinstance(node, DictConfig) else []:
+        key = f"{prefix}{k}"
+        out.append(key)
+        v = node._get_node(k)
+        if isinstance(v, DictConfig):
+            out += _flat_keys(v, key + ".")
+    return out
+
+
+def _hydra_one_line(e: BaseException) -> str:
+    lines = [ln.strip() for ln in str(e).splitlines() if ln.strip()]
+    cause = e.__cause__ or e.__context__
+    more = [ln.strip() for ln in str(cause).splitlines() if ln.strip()] if cause is not None else []
+    key = next((ln.split(":", 1)[1].strip() for ln in lines + more if ln.startswith("full_key:")), None)
+    first = lines[0] if lines else type(e).__name__
+    if more and more[0] not in first:
+        first += f" ({more[0]})"
+    return f"{key}: {first}" if key and not first.startswith(key) else first
+
+
+def compose_checked(config_name: str, argv: list[str]):
+    """Compose the config the command asks for, as Hydra will, before Hydra writes anything:
+    Hydra's own errors become one ConfigError line, and a key that ``+`` adds must exist in
+    the schema (or in a FREE_FORM section), with the nearest valid key named."""
+    import difflib
+
+    from hydra import compose, initialize_config_dir
+
+    overrides = [a for a in argv if "=" in a and not a.lstrip("+~").startswith("hydra")]
+    added = [a.split("=", 1)[0][1:] for a in overrides
+             if a.startswith("+") and not a.startswith("++") and a.split("=", 1)[0][1:] not in CHECKED_GROUPS]
+    with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
+        try:
+            cfg = compose(config_name=config_name, overrides=overrides)
+        except Exception as e:  # noqa: BLE001 - Hydra's and OmegaConf's errors, one line each
+            msg = _hydra_one_line(e)
+            if "not in struct" in msg:
+                key = msg.split(":", 1)[0]
+                msg += f"; a key the schema allows but this config does not set is added with +{key}=..."
+            raise ConfigError(msg) from None
+        if not added:
+            return cfg
+        base = compose(config_name=config_name, overrides=[a for a in overrides if a.split("=", 1)[0][1:] not in added])
+    known = _flat_keys(base)
+    for key in added:
+        if key in known or key.startswith(FREE_FORM):
+            continue
+        near = difflib.get_close_matches(key, known, n=1, cutoff=0.6)
+        raise ConfigError(f"+{key}: no such key{f'; did you mean {near[0]}?' if near else ''} "
+                          f"(every key: python -m a1_softmix.train +task=velocity --cfg job)")
+    return cfg
+
+
+def entry(main, config_name: str = "config"):
+    """Wrap a Hydra main: check argv and compose it first (nothing is written before that);
+    turn ConfigError into one line and exit 2."""
 
     @functools.wraps(main)
     def wrapper():
+        argv = sys.argv[1:]
         try:
-            check_argv(sys.argv[1:])
+            check_argv(argv)
+            if not any(a.startswith("-") for a in argv):  # --help, --cfg, -m sweeps: Hydra's own
+                compose_checked(config_name, argv)
         except ConfigError as e:
             die(str(e))
         main()
@@ -74,10 +142,36 @@ def one_line_errors(fn):
     def wrapper(*args, **kwargs):
         try:
             return fn(*args, **kwargs)
-        except ConfigError as e:
+        except ConfigError as e:  # the command is not allowed: nothing ran
             die(str(e))
+        except RunError as e:  # the run failed: the message says what was kept
+            die(str(e), 1)
 
     return wrapper
+
+
+def strict_json(record: dict) -> dict:
+    """``record`` with every NaN or infinite number (also in nested dicts) replaced by null, and
+    ``null_reasons``: key -> why, so that strict JSON parsers read metrics.json."""
+    import math
+
+    reasons = {}
+
+    def clean(obj, key):
+        if isinstance(obj, float) and not math.isfinite(obj):
+            reasons[key] = (f"not computable ({obj}): no valid step to average over"
+                            if math.isnan(obj) else f"not finite ({obj})")
+            return None
+        if isinstance(obj, dict):
+            return {k: clean(v, f"{key}.{k}" if key else k) for k, v in obj.items()}
+        if isinstance(obj, (list, tuple)):
+            return [clean(v, f"{key}[{i}]") for i, v in enumerate(obj)]
+        return obj
+
+    out = clean(dict(record), "")
+    if reasons:
+        out["null_reasons"] = {**out.get("null_reasons", {}), **reasons}
+    return out
 
 
 def git_commit() -> str:

@@ -22,13 +22,26 @@ from a1_softmix.sim import terrain as terrain_mod
 from a1_softmix.sim.actuator import Actuator, ActuatorConfig
 from a1_softmix.sim.terrain import TerrainConfig
 from a1_softmix.sim.world import SimConfig
-from a1_softmix.tasks.task import Task, TaskConfig
+from a1_softmix.tasks.task import COMMAND_KEYS, Task, TaskConfig
 
 CONF_DIR = Path(__file__).resolve().parent.parent / "conf"
-# The recipe and physics of runs from before either was recorded (commit 70948f3 and earlier):
-# resume checks and checkpoint evaluation fill in what an old record does not name.
-OLD_SETUP = {"train": "legged_gym", "actuator": "ideal", "env.sim.dt": 0.005, "env.sim.decimation": 4,
-             "env.sim.cone_friction": True}
+try:  # the engine registry, where the sim package has one
+    from a1_softmix.sim.engines import ENGINES
+except ImportError:
+    ENGINES = ("pybullet", "mujoco")
+# A robot costs about 5.4 MB of PSS at 256 robots (results/bench.json peak_pss_mb_256), its
+# world, buffers and share of the rollout storage included: 6 MB leaves headroom.
+BYTES_PER_ROBOT = 6 * 2**20
+MAX_ITERATIONS = 10**7  # 2000 is the paper's; beyond this a typo, not a plan
+MAX_DT = 0.02  # physics step [s]: 4x legged_gym's 5 ms; past it contacts explode
+MAX_DECIMATION = 100
+
+
+def max_robots() -> int:
+    """The most robots this machine's memory holds (psutil's total / BYTES_PER_ROBOT)."""
+    import psutil
+
+    return max(1, int(psutil.virtual_memory().total // BYTES_PER_ROBOT))
 
 
 @dataclass
@@ -103,16 +116,69 @@ def check_task_given(cfg) -> None:
         raise ConfigError(f"task: no task given; add {opts}")
 
 
-def _positive(key: str, value, minimum=1) -> None:
+def _positive(key: str, value, minimum=1, maximum=None, why: str = "") -> None:
     if value is None or value < minimum:
         raise ConfigError(f"{key}={value}: must be >= {minimum}")
+    if maximum is not None and value > maximum:
+        raise ConfigError(f"{key}={value}: must be <= {maximum}{why}")
+
+
+def _in_range(key: str, value, low: float, high: float, low_open: bool = False, unit: str = "") -> None:
+    """value finite and in [low, high] ((low, high] with low_open)."""
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise ConfigError(f"{key}={value}: give a number") from None
+    ok = math.isfinite(v) and (v > low if low_open else v >= low) and v <= high
+    if not ok:
+        raise ConfigError(f"{key}={value}: must be in {'(' if low_open else '['}{low:g}, {high:g}]{unit}")
+
+
+def _check_network(key: str, net) -> None:
+    dims = net.get("hidden_dims") if net is not None else None
+    if not dims or not all(isinstance(d, int) and 1 <= d <= 65536 for d in dims):
+        raise ConfigError(f"{key}.hidden_dims={list(dims) if dims is not None else dims}: "
+                          f"give one or more layer sizes, integers in [1, 65536]")
+
+
+def check_train(t, num_envs: int) -> None:
+    """train.*: iteration counts, PPO coefficients and network sizes (rsl-rl checks none of
+    them before the first rollout)."""
+    _positive("train.max_iterations", t.max_iterations, 1, MAX_ITERATIONS)
+    _positive("train.num_steps_per_env", t.num_steps_per_env, 1, 10**5)
+    _positive("train.save_interval", t.save_interval)
+    _positive("train.torch_threads", t.torch_threads, 1, 1024)
+    _positive("train.weights_every_steps", t.weights_every_steps)
+    a = t.algorithm
+    samples = num_envs * t.num_steps_per_env
+    if "num_mini_batches" in a:
+        _positive("train.algorithm.num_mini_batches", a.num_mini_batches, 1, samples,
+                  f" (env.num_envs x train.num_steps_per_env = {samples} samples)")
+    if "num_learning_epochs" in a:
+        _positive("train.algorithm.num_learning_epochs", a.num_learning_epochs, 1, 1000)
+    for key, low, high, low_open in (("learning_rate", 0.0, 1.0, True), ("gamma", 0.0, 1.0, True),
+                                     ("lam", 0.0, 1.0, False), ("clip_param", 0.0, 10.0, True),
+                                     ("value_loss_coef", 0.0, 1e3, False), ("entropy_coef", 0.0, 1e3, False),
+                                     ("max_grad_norm", 0.0, 1e6, True), ("desired_kl", 0.0, 10.0, True),
+                                     ("bounds_loss_coef", 0.0, 1e6, False)):
+        if a.get(key) is not None:
+            _in_range(f"train.algorithm.{key}", a[key], low, high, low_open)
+    if a.get("schedule") is not None and a.schedule not in ("adaptive", "fixed"):
+        raise ConfigError(f"train.algorithm.schedule={a.schedule!r}: allowed: adaptive, fixed")
+    _check_network("train.actor", t.actor)
+    _check_network("train.critic", t.critic)
+    std = OmegaConf.select(t, "actor.distribution_cfg.init_std", default=None)
+    if std is not None:
+        _in_range("train.actor.distribution_cfg.init_std", std, 0.0, 100.0, True)
 
 
 def validate(cfg, num_envs: int | None = None) -> None:
     """Check every value Hydra's types do not; raise ConfigError naming the key."""
     check_task_given(cfg)
     n = cfg.env.num_envs if num_envs is None else num_envs
-    _positive("env.num_envs" if num_envs is None else "eval.num_envs", n)
+    cap = max_robots()
+    _positive("env.num_envs" if num_envs is None else "eval.num_envs", n, 1, cap,
+              f" (this machine's memory at {BYTES_PER_ROBOT // 2**20} MB a robot)")
     _positive("env.num_workers", cfg.env.num_workers, 0)
     if num_envs is None and cfg.env.num_workers > n:
         raise ConfigError(f"env.num_workers={cfg.env.num_workers}: must be <= env.num_envs ({n})")
@@ -120,16 +186,17 @@ def validate(cfg, num_envs: int | None = None) -> None:
     sim = cfg.env.sim
     if not sim.dt > 0:
         raise ConfigError(f"env.sim.dt={sim.dt}: must be > 0 [s]")
-    _positive("env.sim.decimation", sim.decimation)
-    _positive("env.sim.robots_per_world", sim.robots_per_world)
-    _positive("env.sim.solver_iterations", sim.solver_iterations)
-    _positive("train.max_iterations", cfg.train.max_iterations)
-    _positive("train.num_steps_per_env", cfg.train.num_steps_per_env)
-    _positive("train.save_interval", cfg.train.save_interval)
-    _positive("train.torch_threads", cfg.train.torch_threads)
-    _positive("train.weights_every_steps", cfg.train.weights_every_steps)
+    _in_range("env.sim.dt", sim.dt, 0.0, MAX_DT, True, " [s]")
+    _positive("env.sim.decimation", sim.decimation, 1, MAX_DECIMATION)
+    _positive("env.sim.robots_per_world", sim.robots_per_world, 1, 4096)
+    _positive("env.sim.solver_iterations", sim.solver_iterations, 1, 10**4)
+    _in_range("env.sim.spacing", sim.spacing, 0.0, 100.0, True, " [m]")
+    if sim.engine not in ENGINES:
+        raise ConfigError(f"env.sim.engine={sim.engine!r}: allowed: {', '.join(ENGINES)}")
+    check_train(cfg.train, cfg.env.num_envs)
     if not cfg.env.worker_timeout_s > 0:
         raise ConfigError(f"env.worker_timeout_s={cfg.env.worker_timeout_s}: must be > 0 [s]")
+    _in_range("env.worker_timeout_s", cfg.env.worker_timeout_s, 0.0, 86400.0, True, " [s]")
     for key, seed in (("seed", cfg.seed), ("eval.seed", cfg.eval.seed)):
         if not 0 <= seed < 2**32:  # numpy's seed range
             raise ConfigError(f"{key}={seed}: must be in [0, 2**32)")
@@ -140,12 +207,20 @@ def validate(cfg, num_envs: int | None = None) -> None:
     terrain_mod.check(cfg.terrain)
     if cfg.eval.episode_s is not None and not cfg.eval.episode_s > 0:
         raise ConfigError(f"eval.episode_s={cfg.eval.episode_s}: must be > 0 [s] or null")
+    if cfg.eval.episode_s is not None:
+        _in_range("eval.episode_s", cfg.eval.episode_s, 0.0, 3600.0, True, " [s]")
+    _positive("eval.num_envs", cfg.eval.num_envs, 1, cap, f" (this machine's memory at {BYTES_PER_ROBOT // 2**20} MB a robot)")
     if cfg.eval.command is not None and (len(cfg.eval.command) != 3
                                          or not all(math.isfinite(float(v)) for v in cfg.eval.command)):
         raise ConfigError(f"eval.command={list(cfg.eval.command)}: give [vx, vy, wz], finite [m/s, m/s, rad/s]")
     Task(cfg.task)  # reward terms and command ranges
     Actuator(cfg.actuator)  # positive, finite limits
     ControllerStack(cfg.controller, 1, sim.dt, cfg.ablation)  # names, kinds, gains
+
+
+def fixed_command(command) -> dict[str, list[float]]:
+    """task.commands that give every robot the one command [vx, vy, wz] (tasks.task.COMMAND_KEYS)."""
+    return {k: [float(v), float(v)] for k, v in zip(COMMAND_KEYS, command, strict=True)}
 
 
 def batch_spec(cfg, num_envs: int, seed: int, ablation: str = "none") -> BatchSpec:

@@ -12,3 +12,7 @@ class ConfigError(ValueError):
 class RunError(RuntimeError):
     """A run that cannot go on (a dead worker, a full disk, a policy that emits NaN); the
     message is one line that names the process, file or key. Entry points exit with 1."""
+
+
+class NonFiniteError(RunError):
+    """A policy, an update or a state that produced NaN or infinity."""

@@ -5,7 +5,7 @@ eval.num_envs robots x one episode each (20 s unless it ends early), determinist
 actions, commands drawn per robot from eval.seed (independent of training's seed),
 the terrain's fixed seed. With no checkpoint, a trainable controller uses the
 exported policy of its training run (same scale, task, terrain, controller, seed).
-Outputs (Hydra run dir .../eval/<ablation>[_cmd...]): metrics.json, episodes.csv,
+Outputs (runs/<scale>/<run>/seed<seed>/eval/<tag>, ``eval_tag``): metrics.json, episodes.csv,
 traces.csv (per robot and step: weights, foot contacts, body velocity, air time).
 """
 
@@ -20,13 +20,13 @@ import hydra
 import numpy as np
 import pandas as pd
 import torch
-from hydra.core.hydra_config import HydraConfig
 from omegaconf import OmegaConf
 
-from a1_softmix import cli, robot, sanity
-from a1_softmix.config import OLD_SETUP, EvalConfig, batch_spec, register_configs, validate
+from a1_softmix import cli, physics_setup, robot, rundir, sanity
+from a1_softmix.config import CONF_DIR, batch_spec, fixed_command, register_configs, validate
 from a1_softmix.control.stack import ControllerStack
 from a1_softmix.envs.pool import RobotPool
+from a1_softmix.envs.vecenv import count_nonfinite_actions
 from a1_softmix.errors import ConfigError
 from a1_softmix.metrics import air_times, first_episode_mask, rmse, running_air_time
 from a1_softmix.observations import OBS_DIM
@@ -35,59 +35,113 @@ from a1_softmix.training_log import progress_bar
 from a1_softmix.sim.actuator import Actuator
 
 register_configs()
-DEFAULT_EVAL_SEED = EvalConfig.seed  # conf/eval/default.yaml's seed
 
 
-def _eval_tag(ablation, command, seed=None) -> str:
-    """Evaluation directory name: <ablation>[_cmd<vx>_<vy>_<wz>][_seed<eval seed>], the seed
-    only when it is not the protocol's default, so evaluations under other seeds (the MPC's
-    confidence interval) sit beside the default one instead of replacing it."""
-    tag = str(ablation)
-    if command is not None and str(command) not in ("None", "null"):
-        vals = list(command) if not isinstance(command, str) else command.strip("[]").split(",")
-        tag += "_cmd" + "_".join(f"{float(v):g}" for v in vals)
-    if seed is not None and int(seed) != DEFAULT_EVAL_SEED:
-        tag += f"_seed{int(seed)}"
-    return tag
+def protocol_eval(scale: str) -> dict:
+    """The protocol's eval settings at ``scale``: conf/eval/default.yaml under conf/scale/<scale>.yaml."""
+    base = OmegaConf.load(CONF_DIR / "eval" / "default.yaml")
+    path = CONF_DIR / "scale" / f"{scale}.yaml"
+    over = OmegaConf.load(path).get("eval", {}) if path.is_file() else {}
+    return OmegaConf.to_container(OmegaConf.merge(base, over or {}), resolve=True)
 
 
-if not OmegaConf.has_resolver("a1.eval_tag"):
-    OmegaConf.register_new_resolver("a1.eval_tag", _eval_tag)
+def eval_tag(cfg, trained_engine: str | None = None, ckpt_suffix: str = "") -> str:
+    """Evaluation directory name: the ablation, then one part for each way this evaluation
+    is not the run's protocol evaluation at its scale, in this order:
+    ``_<engine>`` (another physics engine than the checkpoint's), ``_cmd<vx>_<vy>_<wz>``
+    (one fixed command), ``_seed<s>`` (another command stream), ``_n<robots>``,
+    ``_ep<seconds>s`` (another episode length) and ``ckpt_suffix`` (another policy file
+    than the run's exported one, see ``checkpoint_suffix``). The protocol itself is
+    ``none`` (or ``no_torque``)."""
+    p = protocol_eval(cfg.scale)
+    tag = str(cfg.ablation)
+    engine = cfg.env.sim.engine
+    if trained_engine is not None and engine != trained_engine:
+        tag += f"_{engine}"
+    if cfg.eval.command is not None:
+        tag += "_cmd" + "_".join(f"{float(v):g}" for v in cfg.eval.command)
+    if int(cfg.eval.seed) != int(p["seed"]):
+        tag += f"_seed{int(cfg.eval.seed)}"
+    if int(cfg.eval.num_envs) != int(p["num_envs"]):
+        tag += f"_n{int(cfg.eval.num_envs)}"
+    if (cfg.eval.episode_s is None) != (p["episode_s"] is None) or (
+            cfg.eval.episode_s is not None and float(cfg.eval.episode_s) != float(p["episode_s"])):
+        tag += f"_ep{float(cfg.eval.episode_s if cfg.eval.episode_s is not None else cfg.task.episode_s):g}s"
+    return tag + ckpt_suffix
+
+
+def checkpoint_suffix(cfg, ckpt: Path | None) -> str:
+    """"" for the run's own exported policy (or none), ``_<stem>`` for another file of the
+    run's directory (``_model_39``), ``_ckpt-<stem>-<8 hex of its absolute path>`` for a
+    file from anywhere else."""
+    if ckpt is None:
+        return ""
+    own = default_checkpoint(cfg).resolve()
+    c = Path(ckpt).resolve()
+    if c == own:
+        return ""
+    if c.parent == own.parent:
+        return f"_{c.stem}"
+    return f"_ckpt-{c.stem}-{hashlib.sha1(str(c).encode()).hexdigest()[:8]}"
+
+
+def saved_config(ckpt: Path):
+    """The training config saved beside a checkpoint (config.yaml once collected, .hydra/config.yaml
+    in runs/), or None for a bare policy file."""
+    for cand in (ckpt.parent / "config.yaml", ckpt.parent / ".hydra" / "config.yaml"):
+        if cand.is_file():
+            return OmegaConf.load(cand)
+    return None
 
 
 def overrides_from_checkpoint(argv: list[str]) -> list[str]:
-    """With ``checkpoint=PATH`` and no task, take task/terrain/controller from the training
-    config saved beside the checkpoint (config.yaml or .hydra/config.yaml)."""
+    """With ``checkpoint=PATH`` and no task, take task/terrain/controller (those the command
+    does not name) from the training config saved beside the checkpoint; ``main`` then
+    checks everything else against it."""
     given = {a.split("=", 1)[0].lstrip("+~"): a.split("=", 1)[1] for a in argv if "=" in a}
     if "checkpoint" not in given or "task" in given or "experiment" in given:
         return argv
     ckpt = Path(given["checkpoint"])
-    for cand in (ckpt.parent / "config.yaml", ckpt.parent / ".hydra" / "config.yaml"):
-        if cand.is_file():
-            saved = OmegaConf.load(cand)
-            extra = [f"+task={saved.task.name}"]
-            extra += [f"{g}={saved[g].name}" for g in ("terrain", "controller") if g not in given]
-            return [*argv, *extra, *_physics_of(saved, given)]
-    raise ConfigError(f"checkpoint={ckpt}: no config.yaml beside it to read the task from; add +task=velocity or +task=dash")
+    saved = saved_config(ckpt)
+    if saved is None:
+        raise ConfigError(f"checkpoint={ckpt}: no config.yaml beside it to read the task from; "
+                          f"add +task=velocity or +task=dash")
+    extra = [f"+task={saved.task.name}"]
+    extra += [f"{g}={saved[g].name}" for g in ("terrain", "controller") if g not in given]
+    return [*argv, *extra]
 
 
-def _physics_of(saved, given: dict) -> list[str]:
-    """Overrides that evaluate a policy on the physics it was trained on (motors, step,
-    friction model), unless the command line sets them. A config from before these were
-    recorded trained on the old physics (config.OLD_SETUP)."""
-    sim = saved.get("env", {}).get("sim", {})
-    actuator = saved.get("actuator", {}).get("name") if "actuator" in saved else None
-    values = {
-        "actuator": actuator or OLD_SETUP["actuator"],
-        "actuator.armature": saved.get("actuator", {}).get("armature", 0.0) if actuator else 0.0,
-        "env.sim.dt": sim.get("dt", OLD_SETUP["env.sim.dt"]),
-        "env.sim.decimation": sim.get("decimation", OLD_SETUP["env.sim.decimation"]),
-        # every run before the key existed used PyBullet's cone, with or without an actuator
-        "env.sim.cone_friction": sim.get("cone_friction", OLD_SETUP["env.sim.cone_friction"]),
-    }
-    if "actuator" in given:  # another motor model named on the command line: its own rotors
-        values.pop("actuator.armature")
-    return [f"{k}={str(v).lower() if isinstance(v, bool) else v}" for k, v in values.items() if k not in given]
+def match_checkpoint(cfg, saved, ckpt: Path, given: dict):
+    """``cfg`` on the checkpoint's task, terrain, controller and physics: a command that names
+    other ones is refused in one line naming both (the engine excepted:
+    physics_setup.EVAL_MAY_CHANGE); what the command leaves out is taken from the record
+    (the config is composed again with it)."""
+    for g in ("task", "terrain", "controller"):
+        was = OmegaConf.select(saved, f"{g}.name", default=None)
+        if was is not None and cfg[g].name != was:
+            raise ConfigError(f"{g}={cfg[g].name}: {ckpt} was trained with {g}={was}; "
+                              f"leave {g} out to evaluate it on its own")
+    rec, now = physics_setup.of_config(saved), physics_setup.of_config(cfg)
+    extra = []
+    for key in physics_setup.PHYSICS_KEYS:
+        if physics_setup.mismatch({key: rec[key]}, {key: now[key]}) is None:
+            continue
+        named = key in given or (key == "actuator.armature" and "actuator" in given)
+        if named and key in physics_setup.EVAL_MAY_CHANGE:
+            continue
+        if named:
+            raise ConfigError(f"{key}={now[key]}: {ckpt} was trained with {key}={rec[key]}; "
+                              f"leave {key} out to evaluate it on its own physics")
+        extra.append(key)
+    if not extra:
+        return cfg
+    from hydra import compose
+    from hydra.core.hydra_config import HydraConfig
+
+    task_overrides = list(HydraConfig.get().overrides.task)
+    cfg = compose(config_name="evaluate", overrides=[*task_overrides, *physics_setup.overrides(rec, extra)])
+    validate(cfg, num_envs=cfg.eval.num_envs)
+    return cfg
 
 
 def fingerprint(cfg, ckpt: Path | None) -> str:
@@ -109,7 +163,7 @@ def run_protocol(cfg, policy, out_dir: Path) -> dict:
     """Roll out every robot for one episode; return the metrics and write the CSVs."""
     task = OmegaConf.to_object(cfg.task)
     if cfg.eval.command is not None:  # one fixed command for every robot
-        task.commands = {k: [float(v), float(v)] for k, v in zip(("vx", "vy", "wz"), cfg.eval.command)}
+        task.commands = fixed_command(cfg.eval.command)
     if cfg.eval.episode_s is not None:
         task.episode_s = float(cfg.eval.episode_s)
     spec = batch_spec(cfg, cfg.eval.num_envs, cfg.eval.seed, cfg.ablation)
@@ -122,13 +176,16 @@ def run_protocol(cfg, policy, out_dir: Path) -> dict:
     pool = RobotPool(spec, min(cfg.eval.num_workers, n), cfg.env.worker_timeout_s)
     b = pool.buffers
     rec = {k: [] for k in ("reward", "done", "terminated", "lin", "ang", "contact", "weights", "sanity")}
+    bad_actions = np.zeros(n, dtype=np.int64)  # per robot: steps whose action was not finite
     t0 = time.time()
     try:
         pool.reset()
         cmd = b["command"].copy()
         for _ in progress_bar(iterable=range(T), desc="evaluate", unit="step"):
             if policy is not None:
-                b["action"][:] = policy(b["obs"])
+                a = policy(b["obs"])
+                count_nonfinite_actions(a, bad_actions)  # the stack runs them as zeros: count, not hide
+                b["action"][:] = a
             pool.step()
             rec["reward"].append(b["reward"].copy())
             rec["terminated"].append(b["terminated"].copy())
@@ -162,7 +219,9 @@ def run_protocol(cfg, policy, out_dir: Path) -> dict:
         "mean_air_time": float(np.mean(air)) if air else None,  # no flight ended: undefined, not 0 s
         "num_episodes": int(n),
         "episode_s": float(task.episode_s),
-        "nonfinite_resets": nonfinite,
+        "nonfinite_resets": nonfinite,  # robot resets forced by a non-finite physics state
+        "nonfinite_actions": int(bad_actions.sum()),  # robot-steps whose policy action was NaN or infinite
+        "robots_with_nonfinite_actions": int((bad_actions > 0).sum()),
         "wall_s": round(wall, 1),
     }
     motors = Actuator(spec.actuator)
@@ -202,30 +261,45 @@ def run_protocol(cfg, policy, out_dir: Path) -> dict:
 @cli.one_line_errors
 def main(cfg) -> dict:
     validate(cfg, num_envs=cfg.eval.num_envs)
-    out_dir = Path(HydraConfig.get().runtime.output_dir)
     stack = ControllerStack(cfg.controller, 1, cfg.env.sim.dt, cfg.ablation)
-    policy, ckpt = None, None
+    policy, ckpt, trained_engine = None, None, None
     if stack.action_dim > 0:
         ckpt = Path(cfg.checkpoint) if cfg.checkpoint else default_checkpoint(cfg)
+        saved = saved_config(ckpt)
+        if saved is not None:
+            cfg = match_checkpoint(cfg, saved, ckpt, rundir.given_overrides())
+            trained_engine = physics_setup.of_config(saved)["env.sim.engine"]
         actor_cfg = OmegaConf.to_container(cfg.train.actor, resolve=True)
         policy = load_policy(ckpt, OBS_DIM, stack.action_dim, actor_cfg)
+    out_dir = default_checkpoint(cfg).parent / "eval" / eval_tag(cfg, trained_engine, checkpoint_suffix(cfg, ckpt))
     done = out_dir / "metrics.json"
     key = fingerprint(cfg, ckpt)
     if done.exists() and not cfg.eval.redo and json.loads(done.read_text()).get("fingerprint") == key:
         print(f"already evaluated: {done} (eval.redo=true to run again)")
         return json.loads(done.read_text())
     torch.set_num_threads(1)
-    metrics = run_protocol(cfg, policy, out_dir)
-    metrics.update({
-        "task": cfg.task.name, "terrain": cfg.terrain.name, "controller": cfg.controller.name,
-        "ablation": cfg.ablation, "checkpoint": str(ckpt) if ckpt else None,
-        "eval_seed": cfg.eval.seed, "command": list(cfg.eval.command) if cfg.eval.command else None,
-        "commit": cli.git_commit(), "fingerprint": key,
-    })
-    (out_dir / "metrics.json").write_text(json.dumps(metrics, indent=2))
-    print(json.dumps({k: metrics[k] for k in ("mean_return", "fall_rate", "vx_rmse", "mean_vx", "real_speed_m_s",
-                                              "sanity_violations")}))
-    print(f"wrote {out_dir / 'metrics.json'}")
+    with rundir.lock(out_dir):
+        metrics = run_protocol(cfg, policy, out_dir)
+        metrics.update({
+            "task": cfg.task.name, "terrain": cfg.terrain.name, "controller": cfg.controller.name,
+            "ablation": cfg.ablation, "checkpoint": str(ckpt) if ckpt else None,
+            "eval_seed": cfg.eval.seed, "command": list(cfg.eval.command) if cfg.eval.command else None,
+            "engine": cfg.env.sim.engine, "physics": physics_setup.of_config(cfg),
+            "commit": cli.git_commit(), "fingerprint": key,
+        })
+        metrics = cli.strict_json(metrics)
+        rundir.record_from_hydra(out_dir, cfg)
+        done.write_text(json.dumps(metrics, indent=2, allow_nan=False))
+    print(json.dumps({k: metrics.get(k) for k in ("mean_return", "fall_rate", "vx_rmse", "mean_vx", "real_speed_m_s",
+                                                  "sanity_violations")}))
+    if metrics["nonfinite_actions"]:
+        print(f"warning: the policy {ckpt} emitted non-finite actions on {metrics['nonfinite_actions']} robot-steps "
+              f"({metrics['robots_with_nonfinite_actions']} of {metrics['num_episodes']} robots), run as zeros: "
+              f"these metrics do not score that policy")
+    if metrics["nonfinite_resets"]:
+        print(f"warning: {metrics['nonfinite_resets']} robot resets for a non-finite physics state (metrics.json "
+              f"nonfinite_resets)")
+    print(f"wrote {done}")
     return metrics
 
 
@@ -234,6 +308,6 @@ if __name__ == "__main__":
 
     try:
         sys.argv[1:] = overrides_from_checkpoint(sys.argv[1:])
-        cli.entry(main)()
+        cli.entry(main, "evaluate")()
     except ConfigError as e:
         cli.die(str(e))

@@ -20,6 +20,7 @@ import torch
 from rsl_rl.runners import OnPolicyRunner
 
 from a1_softmix import checkpoints
+from a1_softmix.errors import NonFiniteError
 from a1_softmix.training_log import Progress, progress_bar
 
 LOG_WRITER = "a1_softmix.training_log:IterationLog"
@@ -35,8 +36,7 @@ class Runner(OnPolicyRunner):
         super().__init__(env, train_cfg, log_dir, device)
         self.progress.episodes = self.logger
         self.progress.after_iteration = self._keep_last_done
-        self.loadavg_at_start = [round(x, 2) for x in os.getloadavg()]  # 1, 5, 15 min
-        self.wall_s_before = 0.0  # training wall time of earlier sessions of this run
+        self.loadavg_at_start, self.wall_s_before = [round(x, 2) for x in os.getloadavg()], 0.0  # 1, 5, 15 min
         self.commits: list[str] = []  # the code commit of every session of this run, oldest first
         self.recipe: str | None = train_cfg.get("recipe")  # conf/train/<recipe>.yaml, kept in infos
         self.setup: dict | None = train_cfg.get("setup")  # recipe and physics (physics_setup.training_setup)
@@ -52,8 +52,15 @@ class Runner(OnPolicyRunner):
         self.last_done: tuple[int, dict, dict] | None = None
 
     def _keep_last_done(self, it: int) -> None:
-        # ~2 MB of tensors: about 1 ms
-        self.last_done = (it, copy.deepcopy(self.alg.save()), self._episode_stats())
+        """After iteration ``it``'s update: keep its state (~2 MB, about 1 ms); a non-finite
+        parameter ends the training here, in one line, before it is saved or sampled from."""
+        state = self.alg.save()
+        for key in ("actor_state_dict", "critic_state_dict"):
+            bad = [k for k, v in state.get(key, {}).items() if v.is_floating_point() and not torch.isfinite(v).all()]
+            if bad:
+                raise NonFiniteError(f"iteration {it}'s update left non-finite numbers in {key}.{bad[0]}; "
+                                     f"training stopped, the checkpoints before it are kept")
+        self.last_done = (it, copy.deepcopy(state), self._episode_stats())
 
     def _episode_stats(self) -> dict:
         """The logger's last 100 finished episodes (return, length in policy steps).
@@ -66,7 +73,7 @@ class Runner(OnPolicyRunner):
                 "lengths": list(getattr(self.logger, "lenbuffer", []))}
 
     @property
-    def wall_s_total(self) -> float:
+    def wall_s_total(self) -> float:  # this session's and every earlier one's
         return self.wall_s_before + time.time() - self._t0
 
     def speed(self, num_workers: int, decimation: int) -> dict:

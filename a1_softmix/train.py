@@ -20,12 +20,15 @@ import torch
 from hydra.core.hydra_config import HydraConfig
 from omegaconf import OmegaConf
 
-from a1_softmix import cli
-from a1_softmix.config import OLD_SETUP, batch_spec, register_configs, validate
+from a1_softmix import cli, physics_setup, rundir
+from a1_softmix.checkpoints import CheckpointError, checkpoints, newest_readable
+from a1_softmix.checkpoints import read as read_checkpoint
+from a1_softmix.config import batch_spec, register_configs, validate
 from a1_softmix.control.stack import ControllerStack
+from a1_softmix.envs.pool import WorkerError
 from a1_softmix.envs.vecenv import A1VecEnv
-from a1_softmix.errors import ConfigError
-from a1_softmix.checkpoints import checkpoints
+from a1_softmix.errors import ConfigError, RunError
+from a1_softmix.physics_setup import training_setup
 from a1_softmix.runner import Runner, interrupt_once
 from a1_softmix.training_log import TrainingCSV, WeightsCSV
 
@@ -49,71 +52,48 @@ def rsl_rl_config(cfg) -> dict:
     }
 
 
-# What a run was trained under, beyond its name: the recipe and the physics. Recorded in every
-# checkpoint's infos and summary.json; a run continues or counts as done only under the same.
-# Runs from before any was recorded (commit 70948f3 and earlier) trained under OLD_SETUP.
-
-
-def training_setup(cfg) -> dict:
-    sim = cfg.env.sim
-    return {"train": cfg.train.recipe, "actuator": cfg.actuator.name,
-            "actuator.armature": float(cfg.actuator.get("armature", 0.0)), "env.sim.dt": float(sim.dt),
-            "env.sim.decimation": int(sim.decimation), "env.sim.cone_friction": bool(sim.cone_friction)}
-
-
-def recorded_setup(record: dict | None) -> dict:
-    """The setup a checkpoint's infos or a summary.json records, with OLD_SETUP for what an
-    older one does not (a record that names an actuator but not the step predates only the
-    step's key: it is not checked for the physics it does not name)."""
-    r = dict(record or {})
-    setup = dict(r.get("setup") or {})
-    if "train" not in setup:
-        setup["train"] = r.get("recipe") or OLD_SETUP["train"]
-    if "actuator" not in setup:
-        act = r.get("actuator")
-        setup["actuator"] = act.get("name") if isinstance(act, dict) else act
-    if setup["actuator"] is None:  # nothing recorded: the physics of before the actuator models
-        setup.update({k: v for k, v in OLD_SETUP.items() if k != "train"})
-    setup.setdefault("actuator.armature", 0.0)  # no run had rotors before the key existed
-    return setup
-
-
 def check_setup(record: dict | None, now: dict, what, hint: str) -> None:
     """Raise a one-line ConfigError at the first key whose recorded value differs from now."""
-    was = recorded_setup(record)
-    for key, value in now.items():
-        if key in was and was[key] != value:
-            raise ConfigError(f"{key}={value}: {what} was trained with {key}={was[key]}; {hint}")
+    bad = physics_setup.mismatch(physics_setup.recorded(record), now)
+    if bad is not None:
+        key, was, value = bad
+        raise ConfigError(f"{key}={value}: {what} was trained with {key}={was}; {hint}")
 
 
-def resolve_resume(cfg, run_dir: Path) -> Path | None:
-    """The checkpoint to continue from, or None to start fresh; checked before any work."""
-    found = checkpoints(run_dir)
+def resolve_resume(cfg, run_dir: Path) -> tuple[Path | None, dict | None]:
+    """The checkpoint to continue from and its contents, or (None, None) to start fresh;
+    checked before any work. resume=auto and true take the newest checkpoint that reads
+    (checkpoints.read) and say which newer ones they skipped; a named file must read."""
     r = cfg.resume
     if r in (False, "false", None):
-        return None
-    if r in (True, "true"):
+        return None, None
+    if r in (True, "true", "auto"):
+        found = checkpoints(run_dir)
         if not found:
+            if r == "auto":
+                return None, None
             raise ConfigError(f"resume=true: no model_<it>.pt to resume in {run_dir}")
-        return found[-1][1]
-    if r == "auto":
-        return found[-1][1] if found else None
+        path, saved, skipped = newest_readable(run_dir)
+        if path is None:
+            raise ConfigError(f"resume={r}: no checkpoint in {run_dir} reads: {'; '.join(skipped)}; "
+                              f"move them away or start over with resume=false")
+        if skipped:
+            print(f"resume: skipped {', '.join(skipped)}; resuming from {path.name}")
+        return path, saved
     p = Path(str(r))
     if not p.is_file():
         raise ConfigError(f"resume={r}: no such checkpoint file; give true, false, auto or a model_<it>.pt path")
-    return p
+    try:
+        return p, read_checkpoint(p)
+    except CheckpointError as e:
+        raise ConfigError(f"resume: {e}") from None
 
 
 def checkpoint_to_resume(cfg, run_dir: Path) -> Path | None:
     """The checkpoint this run resumes from (None: from scratch), checked readable and trained
     with this run's recipe and physics; ConfigError otherwise."""
-    ckpt = resolve_resume(cfg, run_dir)
+    ckpt, saved = resolve_resume(cfg, run_dir)
     if ckpt is not None:
-        try:
-            saved = torch.load(ckpt, weights_only=False, map_location="cpu")
-            saved["iter"]
-        except Exception as e:  # noqa: BLE001 - any unreadable file is the same error
-            raise ConfigError(f"resume: {ckpt} is not a readable rsl-rl checkpoint ({type(e).__name__})") from None
         check_setup(saved.get("infos"), training_setup(cfg), ckpt,
                     "resume it with that, or start over with resume=false")
     return ckpt
@@ -136,7 +116,24 @@ def main(cfg) -> dict | None:
         print(f"already trained: {run_dir} (delete it to train again)")
         return done
     ckpt = checkpoint_to_resume(cfg, run_dir)
+    with rundir.lock(run_dir):  # checked: from here on this process writes the run directory
+        rundir.record_from_hydra(run_dir, cfg)
+        summary = train(cfg, run_dir, ckpt)
+    (run_dir / "summary.json").write_text(json.dumps(summary, indent=2))
+    print(f"done: {run_dir}  mean reward {summary['final_mean_reward']}")
+    if summary["nonfinite_resets"]:
+        print(f"warning: {summary['nonfinite_resets']} robot resets for a non-finite physics state this session "
+              f"(summary.json nonfinite_resets): the physics blew up; the rewards of those episodes are not real")
+    return summary
 
+
+def train(cfg, run_dir: Path, ckpt: Path | None) -> dict:
+    """Train (from ``ckpt`` or from scratch) to train.max_iterations; the summary.
+
+    An interrupt saves the last finished iteration and exits 130; a dead or hung worker saves
+    it too and ends in one RunError line; a policy that goes non-finite ends in one line with
+    nothing saved after the last good checkpoint.
+    """
     torch.set_num_threads(cfg.train.torch_threads)
     torch.manual_seed(cfg.seed)
     np.random.seed(cfg.seed)
@@ -169,12 +166,21 @@ def main(cfg) -> dict | None:
                 runner.learn_with_bar(cfg.train.max_iterations)
         except KeyboardInterrupt:
             path = runner.save_last_done(run_dir)  # further signals are ignored from here on (interrupt_once)
+            runner.close_log()
             if path is None:
                 print(f"\ninterrupted before an iteration finished: nothing new to save; "
                       f"rerun the same command to resume{f' from {ckpt}' if ckpt else ''}")
             else:
                 print(f"\ninterrupted: saved {path}; rerun the same command to resume")
             raise SystemExit(130)
+        except WorkerError as e:
+            path = runner.save_last_done(run_dir)
+            runner.close_log()
+            kept = f"saved {path.name} (the last finished iteration)" if path else "no iteration finished this session"
+            raise RunError(f"{e}; {kept}; rerun the same command to resume") from None
+        except RunError:  # a full disk, a policy gone non-finite: nothing more can be saved
+            runner.close_log()
+            raise
         wall = time.time() - t0
         if cfg.train.export == "jit":
             runner.export_policy_to_jit(str(run_dir), "policy.pt")
@@ -183,8 +189,6 @@ def main(cfg) -> dict | None:
         summary = summarize(cfg, run_dir, runner, wall)
     finally:
         env.close()
-    (run_dir / "summary.json").write_text(json.dumps(summary, indent=2))
-    print(f"done: {run_dir}  mean reward {summary['final_mean_reward']}")
     return summary
 
 
@@ -234,6 +238,10 @@ def summarize(cfg, run_dir: Path, runner, wall_s: float) -> dict:
         "final_mean_weights": weights,
         "final_action_std": action_std(runner.alg.save()["actor_state_dict"]),
         "cpu_count": os.cpu_count(),
+        # this session's robot resets for a non-finite physics state, and robot-steps whose
+        # policy action was not finite (a training stops at the first)
+        "nonfinite_resets": int(runner.env.buf["nonfinite"].sum()),
+        "nonfinite_actions": int(runner.env.nonfinite_actions.sum()),
         "speed": runner.speed(cfg.env.num_workers, cfg.env.sim.decimation),  # this session's
     }
 

@@ -9,6 +9,9 @@ defaults:
   - train: isaacgymenvs
   - eval: default
   - scale: paper
+  # log to the console only: the default's <job>.log file would be written into the run
+  # directory before the command is checked
+  - override hydra/job_logging: stdout
   - _self_
 
 seed: 1
@@ -17,6 +20,9 @@ checkpoint: null
 ablation: none
 
 hydra:
+  # No .hydra/ from Hydra: it would be written before the command is checked against what the
+  # run directory records; a1_softmix.rundir.write_record writes it once the command passed.
+  output_subdir: null
   run:
     # Runs are named by their config, so a finished run is found again and resumed.
     dir: runs/${scale}/${run_name}/seed${seed}

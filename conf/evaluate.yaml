@@ -3,9 +3,12 @@ defaults:
   - config
   - _self_
 
+# The evaluation directory, runs/<scale>/<run>/seed<seed>/eval/<tag>, is chosen by
+# a1_softmix.evaluate once it has read the checkpoint's record (evaluate.eval_tag): Hydra's
+# own directory is only the scale's folder, where it writes nothing (no .hydra/, no log file).
 hydra:
   run:
-    dir: runs/${scale}/${run_name}/seed${seed}/eval/${a1.eval_tag:${ablation},${eval.command},${eval.seed}}
+    dir: runs/${scale}
   sweep:
     dir: runs/${scale}
-    subdir: ${run_name}/seed${seed}/eval/${a1.eval_tag:${ablation},${eval.command},${eval.seed}}
+    subdir: .

@@ -146,12 +146,20 @@ def test_committed_results_are_not_hidden_by_gitignore():
     assert check("runs/paper/velocity_flat_proposed/seed1/model_0.pt") == 0
 
 
-def test_eval_directory_names_the_eval_seed_only_when_it_is_not_the_default():
-    from a1_softmix.evaluate import _eval_tag
+def test_eval_directory_names_each_way_an_evaluation_is_not_the_protocol():
+    from a1_softmix.evaluate import eval_tag
 
-    assert _eval_tag("none", None, 12345) == "none"
-    assert _eval_tag("none", None, 7) == "none_seed7"
-    assert _eval_tag("no_torque", "[1.6,0,0]", 12346) == "no_torque_cmd1.6_0_0_seed12346"
+    def tag(*o, engine="pybullet", suffix=""):
+        return eval_tag(make_cfg("+task=velocity", *o, config_name="evaluate"), engine, suffix)
+
+    assert tag() == "none" and tag("scale=smoke") == "none"  # each scale's own protocol
+    assert tag("eval.seed=7") == "none_seed7"
+    assert tag("ablation=no_torque", "eval.command=[1.6,0,0]", "eval.seed=12346") == "no_torque_cmd1.6_0_0_seed12346"
+    assert tag("scale=smoke", "eval.num_envs=4", "eval.episode_s=1") == "none_n4_ep1s"
+    assert tag("eval.episode_s=2") == "none_ep2s"  # 2 s is smoke's protocol, not paper's
+    assert tag("env.sim.engine=mujoco") == "none_mujoco"
+    assert tag("env.sim.engine=mujoco", engine="mujoco") == "none"  # a mujoco run on its own engine
+    assert tag(suffix="_model_39") == "none_model_39"
 
 
 def test_a_checkpoint_is_evaluated_on_the_physics_it_was_trained_on(tmp_path):
@@ -162,11 +170,16 @@ def test_a_checkpoint_is_evaluated_on_the_physics_it_was_trained_on(tmp_path):
     (old / "config.yaml").write_text("task: {name: dash}\nterrain: {name: flat}\ncontroller: {name: proposed}\n"
                                      "env: {sim: {dt: 0.005, decimation: 4}}\n")
     got = overrides_from_checkpoint([f"checkpoint={old / 'policy.pt'}"])
-    assert {"+task=dash", "actuator=ideal", "env.sim.dt=0.005", "env.sim.cone_friction=true"} <= set(got)
+    assert {"+task=dash", "terrain=flat", "controller=proposed"} <= set(got)
+    from a1_softmix import physics_setup
+    from omegaconf import OmegaConf
+
+    assert physics_setup.of_config(OmegaConf.load(old / "config.yaml")) == {  # the physics main() replays it on
+        "actuator": "ideal", "actuator.armature": 0.0, "env.sim.dt": 0.005, "env.sim.decimation": 4,
+        "env.sim.cone_friction": True, "env.sim.engine": "pybullet"}
     new = tmp_path / "new"
     new.mkdir()
     (new / "config.yaml").write_text("task: {name: velocity}\nterrain: {name: uneven}\ncontroller: {name: hybrid}\n"
                                      "actuator: {name: urdf}\nenv: {sim: {dt: 0.0025, decimation: 8, cone_friction: false}}\n")
-    got = overrides_from_checkpoint([f"checkpoint={new / 'policy.pt'}", "env.sim.dt=0.001"])
-    assert {"actuator=urdf", "env.sim.decimation=8", "env.sim.cone_friction=false"} <= set(got)
-    assert "env.sim.dt=0.0025" not in got  # the command line's own value stands
+    got = overrides_from_checkpoint([f"checkpoint={new / 'policy.pt'}", "terrain=uneven"])
+    assert got.count("terrain=uneven") == 1 and "controller=hybrid" in got and "+task=velocity" in got

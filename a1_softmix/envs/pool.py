@@ -24,9 +24,10 @@ from multiprocessing import connection, shared_memory
 import numpy as np
 
 from a1_softmix.envs.batch import BatchSpec, RobotBatch, allocate, buffer_spec
+from a1_softmix.errors import RunError
 
 
-class WorkerError(RuntimeError):
+class WorkerError(RunError):
     """A worker died, hung or raised; the message says which and why."""
 
 

@@ -9,6 +9,15 @@ from tensordict import TensorDict
 
 from a1_softmix.envs.batch import BatchSpec
 from a1_softmix.envs.pool import RobotPool
+from a1_softmix.errors import NonFiniteError
+
+
+def count_nonfinite_actions(actions: np.ndarray, counts: np.ndarray) -> int:
+    """Add 1 to ``counts`` (n,) for each robot whose action row (n, A) holds a NaN or an
+    infinity (the controller stack would run it as zeros); the number of such robots."""
+    bad = ~np.isfinite(actions).all(axis=1)
+    counts += bad
+    return int(bad.sum())
 
 
 class A1VecEnv(VecEnv):
@@ -33,6 +42,7 @@ class A1VecEnv(VecEnv):
         self.step_count = 0
         self.on_step = None  # callback(env_step, mean_weights) after every step
         self.weight_names: list[str] = []
+        self.nonfinite_actions = np.zeros(self.num_envs, dtype=np.int64)  # per robot, this session
         self.pool.reset()
         self._sync_from_pool()
 
@@ -44,7 +54,12 @@ class A1VecEnv(VecEnv):
         return TensorDict({"policy": obs}, batch_size=[self.num_envs])
 
     def step(self, actions: torch.Tensor):
-        self.buf["action"][:] = actions.detach().cpu().numpy()
+        a = actions.detach().cpu().numpy()
+        bad = count_nonfinite_actions(a, self.nonfinite_actions)
+        if bad:  # a training on zeros where the policy said NaN would learn from a lie
+            raise NonFiniteError(f"the policy emitted non-finite actions for {bad} of {self.num_envs} robots at env "
+                                 f"step {self.step_count + 1}; training stopped (the last checkpoint is kept)")
+        self.buf["action"][:] = a
         self.buf["ep_len"][:] = self.episode_length_buf.cpu().numpy()
         self.pool.step()
         self.step_count += 1

@@ -1,0 +1,73 @@
+"""A run or evaluation directory is written only by the one process that may write it.
+
+Hydra's own record (``.hydra/``) is switched off in conf/config.yaml
+(``hydra.output_subdir: null``): Hydra writes it before the task function runs, so a
+command that is then refused would already have rewritten a finished run's record.
+``write_record`` writes the same three files once the command has been checked.
+``lock`` holds an ``fcntl.flock`` on ``<dir>/.lock``: the kernel drops it when the
+holder exits, even by SIGKILL, so a killed run never leaves its directory stuck.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import fcntl
+import os
+from pathlib import Path
+
+from omegaconf import OmegaConf
+
+from a1_softmix.errors import ConfigError
+
+LOCK_NAME = ".lock"
+
+
+@contextlib.contextmanager
+def lock(directory: Path):
+    """Hold ``directory`` for this process; ConfigError naming the holder's pid if another holds it."""
+    directory = Path(directory)
+    directory.mkdir(parents=True, exist_ok=True)
+    fd = os.open(directory / LOCK_NAME, os.O_RDWR | os.O_CREAT, 0o644)
+    try:
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            holder = os.pread(fd, 32, 0).decode(errors="replace").strip() or "?"
+            raise ConfigError(f"{directory}: in use by another process (pid {holder}); "
+                              f"wait for it to end or stop it") from None
+        os.ftruncate(fd, 0)
+        os.pwrite(fd, f"{os.getpid()}\n".encode(), 0)
+        yield
+    finally:
+        os.close(fd)  # releases the flock
+
+
+def write_record(directory: Path, task_cfg, hydra_cfg=None, overrides: list[str] | None = None) -> None:
+    """``.hydra/config.yaml`` (and hydra.yaml, overrides.yaml when given), as Hydra writes them."""
+    out = Path(directory) / ".hydra"
+    out.mkdir(parents=True, exist_ok=True)
+    OmegaConf.save(task_cfg, out / "config.yaml")
+    if hydra_cfg is not None:
+        OmegaConf.save(OmegaConf.create({"hydra": hydra_cfg}), out / "hydra.yaml")
+    if overrides is not None:
+        OmegaConf.save(OmegaConf.create(list(overrides)), out / "overrides.yaml")
+
+
+def record_from_hydra(directory: Path, cfg) -> None:
+    """``write_record`` with the running Hydra job's config and overrides."""
+    from hydra.core.hydra_config import HydraConfig
+
+    hc = HydraConfig.get()
+    write_record(directory, cfg, hc, list(hc.overrides.task))
+
+
+def given_overrides() -> dict[str, str]:
+    """key -> value of the running Hydra job's command-line overrides (+, ++ and ~ stripped)."""
+    from hydra.core.hydra_config import HydraConfig
+
+    out = {}
+    for o in HydraConfig.get().overrides.task:
+        if "=" in o:
+            k, v = o.split("=", 1)
+            out[k.lstrip("+~")] = v
+    return out
