@@ -178,7 +178,7 @@ def test_mujoco_is_deterministic_and_its_pool_is_the_single_process():
 
 
 def test_an_unknown_engine_fails_in_one_line_naming_the_allowed_ones():
-    from a1_softmix.control.stack import ConfigError
+    from a1_softmix.errors import ConfigError
 
     with pytest.raises(ConfigError, match=r"^env\.sim\.engine=bullet: allowed values are pybullet, mujoco$"):
         _world("bullet")

@@ -52,7 +52,8 @@ def test_the_default_recipe_is_the_papers_and_legged_gym_keeps_the_old_settings(
     assert (a.learning_rate, a.desired_kl, a.entropy_coef, a.value_loss_coef) == (3e-4, 0.008, 0.0, 1.0)
     assert cfg.train.actor.distribution_cfg.init_std == 1.0
     old = make_cfg("+task=velocity", "train=legged_gym").train
-    assert old.recipe == "legged_gym" and old.algorithm.class_name == "PPO"
+    assert old.recipe == "legged_gym" and old.algorithm.class_name == "a1_softmix.ppo:BoundedPPO"
+    assert "bounds_loss_coef" not in old.algorithm and "normalize_value" not in old.algorithm  # plain PPO
     assert (old.algorithm.learning_rate, old.algorithm.entropy_coef, old.actor.distribution_cfg.init_std) == \
         (0.001, 0.01, 0.5)
 
@@ -156,7 +157,7 @@ NOW = {"train": "isaacgymenvs", "actuator": "a1_motor", "env.sim.dt": 0.0025, "e
 
 
 def test_an_old_checkpoint_counts_as_legged_gym_on_the_old_physics():
-    from a1_softmix.control.stack import ConfigError
+    from a1_softmix.errors import ConfigError
     from a1_softmix.config import OLD_SETUP
     from a1_softmix.train import check_setup
 
@@ -170,7 +171,7 @@ def test_an_old_checkpoint_counts_as_legged_gym_on_the_old_physics():
 
 
 def test_a_checkpoint_refuses_to_resume_under_another_actuator_or_physics_step():
-    from a1_softmix.control.stack import ConfigError
+    from a1_softmix.errors import ConfigError
     from a1_softmix.train import check_setup
 
     saved = {"recipe": "isaacgymenvs", "setup": NOW}
@@ -185,7 +186,7 @@ def test_a_checkpoint_refuses_to_resume_under_another_actuator_or_physics_step()
 
 def test_a_checkpoint_without_rotors_refuses_to_resume_with_them():
     """Records from before actuator.armature existed had no rotors: 0.0."""
-    from a1_softmix.control.stack import ConfigError
+    from a1_softmix.errors import ConfigError
     from a1_softmix.train import check_setup
 
     check_setup({"recipe": "isaacgymenvs", "setup": NOW}, {**NOW, "actuator.armature": 0.0}, "model_3.pt", "")

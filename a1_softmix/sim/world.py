@@ -113,7 +113,7 @@ def spacing_extent(num_total: int, spacing: float) -> float:
 
 def check_engine(sim: SimConfig) -> None:
     """Raise ConfigError naming env.sim.engine and the allowed values."""
-    from a1_softmix.control.stack import ConfigError
+    from a1_softmix.errors import ConfigError
 
     if sim.engine not in ENGINES:
         raise ConfigError(f"env.sim.engine={sim.engine}: allowed values are {', '.join(ENGINES)}")

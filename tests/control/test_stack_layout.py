@@ -6,7 +6,8 @@ from __future__ import annotations
 import pytest
 
 from a1_softmix.config import group_options
-from a1_softmix.control.stack import ConfigError, ControllerStack, StackConfig, stack_layout
+from a1_softmix.control.stack import ControllerStack, StackConfig, stack_layout
+from a1_softmix.errors import ConfigError
 from tests.conftest import make_cfg
 
 DT = 0.005
