@@ -88,17 +88,18 @@ class Config:
     resume: Any = "auto"  # auto | true (must resume) | false (start over) | a checkpoint path
     checkpoint: Optional[str] = None  # evaluate: the model_<it>.pt or exported policy
     ablation: str = "none"
-    # a run trained on other physics than the tables' (PyBullet, a1_motor) says so in its name
-    run_name: str = "${task.name}_${terrain.name}_${controller.name}${a1.physics_tag:${env.sim.engine},${actuator.name}}"
+    run_name: str = "${a1.run_name:${task.name},${terrain.name},${controller.name},${env.sim.engine},${actuator.name}}"
 
 
-def physics_tag(engine: str, actuator: str) -> str:
-    """'' for the tables' physics, else '_<engine>' and/or '_<actuator>' (run directory names)."""
-    return "".join(f"_{v}" for v, default in ((engine, "pybullet"), (actuator, "a1_motor")) if v != default)
+def run_name(task: str, terrain: str, controller: str, engine: str = "pybullet", actuator: str = "a1_motor") -> str:
+    """A training run's directory name: <task>_<terrain>_<controller>, and _<engine> and/or
+    _<actuator> where it was trained on other physics than the tables' (PyBullet, a1_motor)."""
+    extra = "".join(f"_{v}" for v, default in ((engine, "pybullet"), (actuator, "a1_motor")) if v != default)
+    return f"{task}_{terrain}_{controller}{extra}"
 
 
-if not OmegaConf.has_resolver("a1.physics_tag"):
-    OmegaConf.register_new_resolver("a1.physics_tag", physics_tag)
+if not OmegaConf.has_resolver("a1.run_name"):
+    OmegaConf.register_new_resolver("a1.run_name", run_name)
 
 
 def register_configs() -> None:

@@ -23,7 +23,7 @@ import torch
 from omegaconf import OmegaConf
 
 from a1_softmix import cli, physics_setup, robot, rundir, sanity
-from a1_softmix.config import CONF_DIR, batch_spec, fixed_command, register_configs, validate
+from a1_softmix.config import run_name, CONF_DIR, batch_spec, fixed_command, register_configs, validate
 from a1_softmix.control.stack import ControllerStack
 from a1_softmix.envs.pool import RobotPool
 from a1_softmix.envs.vecenv import count_nonfinite_actions
@@ -70,13 +70,13 @@ def eval_tag(cfg, trained_engine: str | None = None, ckpt_suffix: str = "") -> s
     return tag + ckpt_suffix
 
 
-def checkpoint_suffix(cfg, ckpt: Path | None) -> str:
+def checkpoint_suffix(cfg, ckpt: Path | None, trained_engine: str | None = None) -> str:
     """"" for the run's own exported policy (or none), ``_<stem>`` for another file of the
     run's directory (``_model_39``), ``_ckpt-<stem>-<8 hex of its absolute path>`` for a
     file from anywhere else."""
     if ckpt is None:
         return ""
-    own = default_checkpoint(cfg).resolve()
+    own = default_checkpoint(cfg, trained_engine).resolve()
     c = Path(ckpt).resolve()
     if c == own:
         return ""
@@ -155,8 +155,12 @@ def fingerprint(cfg, ckpt: Path | None) -> str:
     return hashlib.sha1(json.dumps(parts, sort_keys=True, default=str).encode()).hexdigest()[:16]
 
 
-def default_checkpoint(cfg) -> Path:
-    return Path("runs") / cfg.scale / cfg.run_name / f"seed{cfg.seed}" / "policy.pt"
+def default_checkpoint(cfg, trained_engine: str | None = None) -> Path:
+    """The run's exported policy; the run is the one trained on ``trained_engine`` (default:
+    the config's), so a sim-to-sim evaluation finds, and writes beside, the run it checks."""
+    name = run_name(cfg.task.name, cfg.terrain.name, cfg.controller.name,
+                    trained_engine or cfg.env.sim.engine, cfg.actuator.name)
+    return Path("runs") / cfg.scale / name / f"seed{cfg.seed}" / "policy.pt"
 
 
 def run_protocol(cfg, policy, out_dir: Path) -> dict:
@@ -262,8 +266,10 @@ def run_protocol(cfg, policy, out_dir: Path) -> dict:
 def main(cfg) -> dict:
     validate(cfg, num_envs=cfg.eval.num_envs)
     stack = ControllerStack(cfg.controller, 1, cfg.env.sim.dt, cfg.ablation)
-    policy, ckpt, trained_engine = None, None, None
+    # a controller with nothing trained (the MPC) has its runs under the tables' engine
+    policy, ckpt, trained_engine = None, None, physics_setup.LEGACY["env.sim.engine"]
     if stack.action_dim > 0:
+        trained_engine = None
         ckpt = Path(cfg.checkpoint) if cfg.checkpoint else default_checkpoint(cfg)
         saved = saved_config(ckpt)
         if saved is not None:
@@ -271,7 +277,8 @@ def main(cfg) -> dict:
             trained_engine = physics_setup.of_config(saved)["env.sim.engine"]
         actor_cfg = OmegaConf.to_container(cfg.train.actor, resolve=True)
         policy = load_policy(ckpt, OBS_DIM, stack.action_dim, actor_cfg)
-    out_dir = default_checkpoint(cfg).parent / "eval" / eval_tag(cfg, trained_engine, checkpoint_suffix(cfg, ckpt))
+    run = default_checkpoint(cfg, trained_engine).parent
+    out_dir = run / "eval" / eval_tag(cfg, trained_engine, checkpoint_suffix(cfg, ckpt, trained_engine))
     done = out_dir / "metrics.json"
     key = fingerprint(cfg, ckpt)
     if done.exists() and not cfg.eval.redo and json.loads(done.read_text()).get("fingerprint") == key:
