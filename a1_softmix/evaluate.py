@@ -163,6 +163,18 @@ def default_checkpoint(cfg, trained_engine: str | None = None) -> Path:
     return Path("runs") / cfg.scale / name / f"seed{cfg.seed}" / "policy.pt"
 
 
+def default_run_checkpoint(cfg) -> Path:
+    """The policy an evaluation without ``checkpoint=`` scores: the run trained on the
+    command's engine, or where there is none the run trained on the tables' engine (a
+    sim-to-sim check: its eval folder and metrics.json name the engine it ran on)."""
+    own = default_checkpoint(cfg)
+    tables = default_checkpoint(cfg, physics_setup.LEGACY["env.sim.engine"])
+    if own.is_file() or not tables.is_file():
+        return own
+    print(f"evaluating {tables} (trained on {physics_setup.LEGACY['env.sim.engine']}) on {cfg.env.sim.engine}")
+    return tables
+
+
 def run_protocol(cfg, policy, out_dir: Path) -> dict:
     """Roll out every robot for one episode; return the metrics and write the CSVs."""
     task = OmegaConf.to_object(cfg.task)
@@ -270,7 +282,7 @@ def main(cfg) -> dict:
     policy, ckpt, trained_engine = None, None, physics_setup.LEGACY["env.sim.engine"]
     if stack.action_dim > 0:
         trained_engine = None
-        ckpt = Path(cfg.checkpoint) if cfg.checkpoint else default_checkpoint(cfg)
+        ckpt = Path(cfg.checkpoint) if cfg.checkpoint else default_run_checkpoint(cfg)
         saved = saved_config(ckpt)
         if saved is not None:
             cfg = match_checkpoint(cfg, saved, ckpt, rundir.given_overrides())
