@@ -200,10 +200,10 @@ def test_unknown_actuator_fails_in_one_line_naming_the_choices(tmp_path):
 
 
 def test_geared_rotor_links_add_the_armature_to_a_joints_effective_inertia():
-    """Oracle: PyBullet's own mass matrix, 1/((M + armature I)⁻¹)_jj (experiments.rotor_inertia)."""
+    """Oracle: PyBullet's own mass matrix, 1/((M + armature I)⁻¹)_jj (tests/rotor_oracle.py)."""
     from a1_softmix.sim import rotors
     from a1_softmix.sim.bullet import pybullet_data
-    from experiments import rotor_inertia as R
+    from tests import rotor_oracle as R
 
     plain = f"{pybullet_data.getDataPath()}/{robot.URDF}"
     for joint in ("FR_upper_joint", "FR_lower_joint"):

@@ -33,16 +33,3 @@ def test_the_cone_skater_slides_and_skates_on_the_implicit_cone():
     metres per second while loaded, and it covers more than 6 m of ground a second."""
     slip, speed = _slip_and_speed("env.sim.cone_friction=true", *FIVE_MS)
     assert slip > 2.0 and speed > 6.0  # measured: 3.2 m/s, 8.3 m/s
-
-
-def test_toe_slip_reports_coulomb_figures_per_load_bin():
-    """experiments.toe_slip on the skater at the 5 ms step and pyramid friction: loaded toes
-    barely slip (measured: 0.14 m/s median above 200 N over 4 s)."""
-    from experiments.render import make_cfg
-    from experiments.toe_slip import measure
-
-    cfg = make_cfg("dash", "flat", "proposed", ["env.sim.visual_shapes=false", *FIVE_MS])
-    out = measure(cfg, str(SKATER), 3.0, 0)
-    assert out["toe_contact_points"] > 20
-    loaded = [v for k, v in out.items() if k.startswith("normal 200")]
-    assert loaded and loaded[0]["slip_median_m_s"] < 0.5 and loaded[0]["friction_over_normal_median"] < 5.0

@@ -1,6 +1,9 @@
-"""Where along the command range an evaluation falls: its episodes grouped by commanded vx.
+"""Probe: at which commanded speeds does an evaluation fall? Its episodes grouped by commanded vx.
 
-    python -m experiments.by_command runs/paper/velocity_uneven_mpc/seed1/eval/none results/probes/mpc_uneven_ideal
+Answer recorded in results/probes/README.md, "Why the MPC falls on uneven ground" (the MPC
+falls above 1.1 m/s under the A1's motor curve, not under the ideal motors).
+
+    python -m experiments.probes.by_command runs/paper/velocity_uneven_mpc/seed1/eval/none results/probes/mpc_uneven_ideal
 
 Reads each evaluation's episodes.csv (one row per robot: cmd_vx, fell, return, mean_vx) and
 prints, per bin of the commanded forward speed, the episodes, fall rate, mean return and mean

@@ -1,8 +1,8 @@
-"""experiments.side_by_side_speed: the windows two runs shared, on hand-made logging times."""
+"""experiments.probes.side_by_side_speed: the windows two runs shared, on hand-made logging times."""
 
 import numpy as np
 
-from experiments.side_by_side_speed import overlap, windows
+from experiments.probes.side_by_side_speed import overlap, windows
 
 
 def test_a_gap_longer_than_the_limit_splits_the_logging_times_into_windows():

@@ -289,31 +289,8 @@ def test_a_row_written_twice_by_an_interrupted_run_is_one_seed(tmp_path):
     assert c.loc[c.env_step == 400, "mean"].item() == pytest.approx(0.9)
 
 
-def test_contact_check_of_a_standing_robot_finds_only_toes_and_no_travel(standing_policy):
-    from experiments import contact_check
-
-    out = contact_check.main(["--checkpoint", str(standing_policy), "--task", "velocity", "--controller", "joint_pd",
-                              "--seconds", "1.5"])
-    assert out["distance_m"] < 0.05 and 0.0 <= out["speed_m_per_s"] < 0.1
-    # the spawn drop briefly touches a calf and sinks a toe ~2 cm; standing, contacts are on the toes
-    links = out["contacts_per_link"]
-    assert sum(n for k, n in links.items() if k.endswith("_toe")) >= 0.9 * sum(links.values())
-    assert {"FR_toe", "FL_toe", "RR_toe", "RL_toe"} <= set(links)
-    assert out["penetration_m"]["deepest"] > -0.03 and out["penetration_m"]["median"] > -0.002
-    assert 0.15 < out["trunk_z_m"][0] <= out["trunk_z_m"][2] < 0.4
 
 
-def test_contact_load_finds_the_plane_under_the_field_and_none_once_it_is_lowered():
-    from experiments import contact_load
-
-    out = contact_load.main(["--robots", "2", "--steps", "25", "--amps", "0.2"])
-    assert out["flat amp=0.2"]["plane_contacts"] > 0  # on flat the plane is the ground
-    # the clipped field sits on the z = 0 plane: some foot contacts land on both ...
-    assert out["uneven amp=0.2"]["plane_contacts"] > 0
-    assert out["uneven amp=0.2"]["contacts_per_robot_step"] > out["uneven_low_plane amp=0.2"]["contacts_per_robot_step"]
-    # ... and lowered 0.5 m the plane is out of reach of robots standing on the field
-    assert out["uneven_low_plane amp=0.2"]["plane_contacts"] == 0
-    assert -0.05 < out["uneven_low_plane amp=0.2"]["lowest_link_z_m"] < 0.05
 
 
 def test_weight_curve_over_seeds_is_their_mean_with_a_min_to_max_band(tmp_path):

@@ -1,6 +1,10 @@
-"""Seconds per iteration of one training over iteration ranges, from its TensorBoard wall times.
+"""Probe: is a training faster alone on both cores or side by side with another? Seconds per
+iteration over iteration ranges of one run, from its TensorBoard wall times.
 
-    python -m experiments.segment_speed runs/paper/velocity_flat_hybrid/seed1 1000-1064 1070-1237 \
+Answer recorded in results/speed/*_alone_vs_side_by_side.json, dash_hybrid_interleaved.json and
+docs/speed.md ("Alone or side by side": side by side on uneven ground and the dash).
+
+    python -m experiments.probes.segment_speed runs/paper/velocity_flat_hybrid/seed1 1000-1064 1070-1237 \
         --label "side by side" --label "alone, 2 workers" [--out results/speed/x.json]
 
 For comparing two ways of running the same training (side by side with another, or alone on
@@ -18,7 +22,7 @@ from pathlib import Path
 import numpy as np
 
 from a1_softmix import cli
-from experiments.side_by_side_speed import iteration_times
+from experiments.probes.side_by_side_speed import iteration_times
 
 
 def segment_s_per_it(t: np.ndarray, lo: int, hi: int, gap: float = 120.0) -> tuple[float, int]:
@@ -62,7 +66,7 @@ def main() -> None:
         s, n = segment_s_per_it(t, lo, hi, a.gap)
         res["segments"].append({"label": a.label[i] if a.label else text, "iterations": [lo, hi],
                                 "iterations_timed": n, "s_per_it": round(s, 3)})
-    cli.write_result(res, "experiments.segment_speed", a.out)
+    cli.write_result(res, "experiments.probes.segment_speed", a.out)
 
 
 if __name__ == "__main__":

@@ -1,6 +1,9 @@
-"""Seconds per iteration of two trainings over the wall-clock time they ran side by side.
+"""Probe: how much slower is uneven ground than flat per iteration? Seconds per iteration of two
+trainings over the wall-clock time they ran side by side.
 
-    python -m experiments.side_by_side_speed runs/paper/velocity_uneven_proposed/seed1 \
+Answer recorded in results/speed/uneven_vs_*.json and docs/speed.md (1.04-1.34 times).
+
+    python -m experiments.probes.side_by_side_speed runs/paper/velocity_uneven_proposed/seed1 \
         runs/paper/velocity_flat_proposed/seed1 [--min-iterations 200]
 
 Two runs that shared the machine (joblib, one worker each) saw the same load, so their
@@ -88,7 +91,7 @@ def main() -> None:
     ap.add_argument("--out", type=Path, default=None, help="also write the result as JSON here")
     a = ap.parse_args()
     res = side_by_side(a.run_a, a.run_b, a.gap)
-    cli.write_result(res, "experiments.side_by_side_speed", a.out)
+    cli.write_result(res, "experiments.probes.side_by_side_speed", a.out)
     if min(res["a_iterations_side_by_side"], res["b_iterations_side_by_side"]) < a.min_iterations:
         raise SystemExit(f"fewer than {a.min_iterations} iterations side by side: not a measurement")
 

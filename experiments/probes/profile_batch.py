@@ -1,6 +1,9 @@
-"""Where a worker's time goes: cProfile of one in-process robot batch under training-like actions.
+"""Probe: where does a worker's time go? cProfile of one in-process robot batch under training-like actions.
 
-    python -m experiments.profile_batch [--robots 128] [--steps 40] [--terrain flat|uneven] \
+Answer recorded in results/profile/batch_<terrain>.json and docs/speed.md ("Where a worker's
+time goes": stepSimulation 71%, per-robot joint reads and writes 14%).
+
+    python -m experiments.probes.profile_batch [--robots 128] [--steps 40] [--terrain flat|uneven] \
         [--out results/profile_batch_<terrain>.json]
 
 A pool worker runs exactly this batch (tests/test_pool.py: bit-identical), so the shares of
@@ -65,7 +68,7 @@ def main() -> None:
     ap.add_argument("--out", type=Path, default=None)
     a = ap.parse_args()
     res = profile(a.terrain, a.robots, a.steps)
-    cli.write_result(res, "experiments.profile_batch", a.out)
+    cli.write_result(res, "experiments.probes.profile_batch", a.out)
 
 
 if __name__ == "__main__":

@@ -1,4 +1,7 @@
-"""Walk a few A1s with the convex-MPC controller in the project's own RobotBatch and report.
+"""Probe: does the convex MPC walk in the project's own RobotBatch, and how do its robots fall?
+
+Answer recorded in results/probes/README.md, "Why the MPC falls on uneven ground" (its fast
+trot asks for joint speeds above the A1's 21 rad/s), and in every MPC evaluation of results/.
 
 Uses the same config, terrain, reset and physics as ``a1_softmix.evaluate`` (one
 in-process batch, no pool), and prints per robot: command, mean body vx, fell (time),
@@ -6,8 +9,8 @@ fallbacks, and for fallen robots the last moments (height above the true ground,
 roll/pitch, scheduled vs. measured foot contact). Ends with how many robots had a toe
 pulled down under the heightfield (ground force z < -10 N) and the MPC solve times.
 
-    OMP_NUM_THREADS=1 python experiments/mpc_walk_check.py --terrain uneven --n 8
-    OMP_NUM_THREADS=1 python experiments/mpc_walk_check.py --command 1.6 0 0 --seconds 6
+    OMP_NUM_THREADS=1 python -m experiments.probes.mpc_walk_check --terrain uneven --n 8
+    OMP_NUM_THREADS=1 python -m experiments.probes.mpc_walk_check --command 1.6 0 0 --seconds 6
 """
 
 from __future__ import annotations

@@ -1,11 +1,11 @@
-"""experiments/by_command.py: an evaluation's episodes grouped by commanded forward speed."""
+"""experiments/probes/by_command.py: an evaluation's episodes grouped by commanded forward speed."""
 
 from __future__ import annotations
 
 import pandas as pd
 import pytest
 
-from experiments import by_command as B
+from experiments.probes import by_command as B
 
 
 def test_episodes_fall_into_right_closed_bins_of_the_commanded_vx_with_their_fall_rate_and_means(tmp_path):

@@ -1,6 +1,6 @@
-"""experiments.profile_batch: the shares of a batch's wall time are not over-counted and find the physics."""
+"""experiments.probes.profile_batch: the shares of a batch's wall time are not over-counted and find the physics."""
 
-from experiments.profile_batch import profile
+from experiments.probes.profile_batch import profile
 
 
 def test_no_share_of_the_wall_time_is_over_counted_and_the_physics_step_is_among_them():

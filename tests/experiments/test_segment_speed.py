@@ -1,9 +1,9 @@
-"""experiments.segment_speed: s/it over iteration ranges, on hand-made logging times."""
+"""experiments.probes.segment_speed: s/it over iteration ranges, on hand-made logging times."""
 
 import numpy as np
 import pytest
 
-from experiments.segment_speed import parse_range, segment_s_per_it
+from experiments.probes.segment_speed import parse_range, segment_s_per_it
 
 
 def test_seconds_per_iteration_over_a_range_leave_out_the_pause_of_a_resume():
