@@ -1,6 +1,6 @@
 """Keep every unfinished training resumable across sessions: its last checkpoint into results/.
 
-    python -m experiments.stash [--runs runs/paper] [--out results/in_progress]
+    python -m experiments.stash [--runs runs/paper] [--out results/in_progress] [--every-min 30]
 
 A run directory with checkpoints (``model_<it>.pt``) and no summary.json is still training.
 Its last checkpoint, its resolved config (``.hydra/config.yaml`` as ``config.yaml``),
@@ -11,6 +11,12 @@ are collected into results/runs/ by ``make reproduce``). Safe to run while the t
 the trainer writes a checkpoint under a temporary name and renames it (``Runner._write``), and a
 checkpoint younger than ``SETTLE_S`` seconds is passed over for the one before it all the same
 (a run started by older code wrote in place).
+
+The repository carries the stash, so it stays light: a stash holds one checkpoint (the latest),
+and is rewritten only once the training has run ``--every-min`` minutes (default 30) past the
+stashed checkpoint, measured between the two checkpoints' modification times (the trainer's
+clock, not the time this script runs): run it as often as you like, or after every checkpoint
+(``stash_run``), and at most two checkpoints an hour enter the history.
 To resume: results/in_progress/README.md.
 """
 
@@ -23,6 +29,7 @@ import time
 from pathlib import Path
 
 SETTLE_S = 10.0
+EVERY_S = 30 * 60.0  # training seconds between two stashes of one run
 
 
 def resume_note(run: Path, ckpt: Path, runs: Path) -> str:
@@ -56,40 +63,68 @@ def last_checkpoint(run: Path, settle_s: float = SETTLE_S) -> Path | None:
     return max(found)[1] if found else None
 
 
-def stash(runs: Path, out: Path) -> list[str]:
-    """Copy each unfinished run's resumable state under out/; returns one line per run touched."""
-    done = []
-    for run in sorted(runs.glob("*/seed*")):
-        dst = out / run.parent.name / run.name
-        ckpt = last_checkpoint(run)
-        if (run / "summary.json").exists():
-            if dst.exists():
-                shutil.rmtree(dst)
-                done.append(f"{run.parent.name}/{run.name}: finished, stash removed")
-            continue
-        if ckpt is None:
-            continue
+def stashed_checkpoint(dst: Path) -> Path | None:
+    """The checkpoint an earlier stash left in ``dst`` (the highest iteration), or None."""
+    return last_checkpoint(dst, settle_s=0.0) if dst.is_dir() else None
+
+
+def due(ckpt: Path, stashed: Path | None, every_s: float = EVERY_S) -> bool:
+    """Whether ``ckpt`` replaces the stashed checkpoint: none is stashed, or ``ckpt`` was written
+    at least ``every_s`` seconds after it (copy2 keeps the stashed file's modification time)."""
+    if stashed is None:
+        return True
+    return ckpt.stat().st_mtime - stashed.stat().st_mtime >= every_s
+
+
+def stash_run(run: Path, dst: Path, runs: Path, every_s: float = EVERY_S) -> str | None:
+    """Stash one run directory (``runs/<name>/seed<N>``) into ``dst``: its latest settled checkpoint
+    alone, with config.yaml, training.csv, weights.csv and RESUME.md, when ``due``; removes the
+    stash of a finished run (summary.json). Returns the line to print, or None if nothing changed.
+    The hook a trainer calls after writing a checkpoint."""
+    name = f"{run.parent.name}/{run.name}"
+    if (run / "summary.json").exists():
         if dst.exists():
             shutil.rmtree(dst)
-        dst.mkdir(parents=True)
-        shutil.copy2(ckpt, dst / ckpt.name)
-        for src, name in ((run / ".hydra" / "config.yaml", "config.yaml"), (run / "training.csv", "training.csv"),
-                          (run / "weights.csv", "weights.csv")):
-            if src.exists():
-                shutil.copy2(src, dst / name)
-        (dst / "RESUME.md").write_text(resume_note(run, ckpt, runs))
-        done.append(f"{run.parent.name}/{run.name}: {ckpt.name}")
-    return done
+            return f"{name}: finished, stash removed"
+        return None
+    ckpt = last_checkpoint(run)
+    if ckpt is None:
+        return None
+    stashed = stashed_checkpoint(dst)
+    if stashed is not None and stashed.name == ckpt.name:
+        return None
+    if not due(ckpt, stashed, every_s):
+        return f"{name}: {stashed.name} kept ({ckpt.name} is under {every_s / 60:g} min of training later)"
+    if dst.exists():
+        shutil.rmtree(dst)
+    dst.mkdir(parents=True)
+    shutil.copy2(ckpt, dst / ckpt.name)
+    for src, fname in ((run / ".hydra" / "config.yaml", "config.yaml"), (run / "training.csv", "training.csv"),
+                       (run / "weights.csv", "weights.csv")):
+        if src.exists():
+            shutil.copy2(src, dst / fname)
+    (dst / "RESUME.md").write_text(resume_note(run, ckpt, runs))
+    return f"{name}: {ckpt.name}"
 
 
-def main() -> None:
+def stash(runs: Path, out: Path, every_s: float = EVERY_S) -> list[str]:
+    """``stash_run`` over every ``runs/<name>/seed<N>`` into ``out/<name>/seed<N>``; one line per run touched."""
+    lines = [stash_run(run, out / run.parent.name / run.name, runs, every_s) for run in sorted(runs.glob("*/seed*"))]
+    return [ln for ln in lines if ln]
+
+
+def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--runs", type=Path, default=Path("runs/paper"))
     ap.add_argument("--out", type=Path, default=Path("results/in_progress"))
-    a = ap.parse_args()
+    ap.add_argument("--every-min", type=float, default=EVERY_S / 60,
+                    help="minutes of training between two stashes of one run (0: every time)")
+    a = ap.parse_args(argv)
+    if a.every_min < 0:
+        raise SystemExit(f"error: --every-min={a.every_min:g}: must be >= 0 (minutes)")
     if not a.runs.is_dir():
         raise SystemExit(f"--runs {a.runs}: no such directory")
-    for line in stash(a.runs, a.out) or ["nothing in progress"]:
+    for line in stash(a.runs, a.out, a.every_min * 60) or ["nothing in progress"]:
         print(line)
 
 

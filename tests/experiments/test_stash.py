@@ -1,9 +1,12 @@
-"""experiments.stash: an unfinished run's last checkpoint is kept; a finished run's stash goes."""
+"""experiments.stash: an unfinished run's last checkpoint is kept, at most every 30 minutes of
+training; a finished run's stash goes."""
 
 import os
 import time
 
-from experiments.stash import last_checkpoint, stash
+import pytest
+
+from experiments.stash import EVERY_S, last_checkpoint, main, stash
 
 
 def _run(root, name, iters, finished=False):
@@ -39,6 +42,8 @@ def test_stash_copies_unfinished_runs_and_removes_the_stash_of_finished_ones(tmp
     (out / "velocity_flat_hybrid" / "seed1").mkdir(parents=True)  # an earlier stash
     (out / "velocity_uneven_hybrid" / "seed1").mkdir(parents=True)
     (out / "velocity_uneven_hybrid" / "seed1" / "model_459.pt").write_bytes(b"old")
+    old = time.time() - 61 - EVERY_S  # stashed over 30 min of training before model_850
+    os.utime(out / "velocity_uneven_hybrid" / "seed1" / "model_459.pt", (old, old))
     lines = stash(runs, out)
     kept = out / "velocity_uneven_hybrid" / "seed1"
     assert sorted(p.name for p in kept.iterdir()) == ["RESUME.md", "config.yaml", "model_850.pt", "training.csv"]
@@ -61,3 +66,42 @@ def test_the_resume_note_names_the_iteration_the_commits_and_the_command(tmp_pat
     assert "commits d9a285a, 24e20b1" in note
     assert f"cp results/in_progress/velocity_uneven_hybrid/seed1/* {runs.as_posix()}/velocity_uneven_hybrid/seed1/" in note
     assert "python -m a1_softmix.train +task=velocity terrain=uneven seed=1" in note
+
+
+def _age(path, seconds_ago):
+    t = time.time() - seconds_ago
+    os.utime(path, (t, t))
+
+
+def test_a_checkpoint_under_30_minutes_of_training_after_the_stashed_one_leaves_the_stash_alone(tmp_path):
+    runs, out = tmp_path / "runs", tmp_path / "in_progress"
+    run = _run(runs, "dash_flat_hybrid", [100])
+    _age(run / "model_100.pt", 60 + 29 * 60)
+    assert stash(runs, out) == ["dash_flat_hybrid/seed1: model_100.pt"]
+    assert stash(runs, out) == []  # the same checkpoint again: nothing to do
+    (run / "model_150.pt").write_bytes(b"ckpt150")
+    _age(run / "model_150.pt", 60)  # written 29 min of training after model_100
+    lines = stash(runs, out)
+    assert lines == ["dash_flat_hybrid/seed1: model_100.pt kept (model_150.pt is under 30 min of training later)"]
+    assert sorted(p.name for p in (out / "dash_flat_hybrid" / "seed1").glob("*.pt")) == ["model_100.pt"]
+
+
+def test_a_checkpoint_30_minutes_of_training_later_replaces_the_stash_which_holds_only_it(tmp_path):
+    runs, out = tmp_path / "runs", tmp_path / "in_progress"
+    run = _run(runs, "dash_flat_hybrid", [100])
+    _age(run / "model_100.pt", 61 + EVERY_S)
+    stash(runs, out)
+    (run / "model_200.pt").write_bytes(b"ckpt200")
+    _age(run / "model_200.pt", 60)  # 30 min of training after model_100
+    assert stash(runs, out) == ["dash_flat_hybrid/seed1: model_200.pt"]
+    assert sorted(p.name for p in (out / "dash_flat_hybrid" / "seed1").glob("*.pt")) == ["model_200.pt"]
+    # every_s=0 stashes whatever is newest
+    (run / "model_210.pt").write_bytes(b"ckpt210")
+    _age(run / "model_210.pt", 30)
+    assert stash(runs, out, every_s=0) == ["dash_flat_hybrid/seed1: model_210.pt"]
+
+
+def test_a_negative_interval_is_refused_naming_the_option(tmp_path):
+    (tmp_path / "runs").mkdir()
+    with pytest.raises(SystemExit, match=r"--every-min=-1: must be >= 0"):
+        main(["--runs", str(tmp_path / "runs"), "--every-min", "-1"])
