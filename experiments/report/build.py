@@ -1,4 +1,5 @@
-"""The whole report: load the runs, write the tables, the figures and the README, print the verdicts."""
+"""The whole report: load the runs, write the tables, the figures and the README, print the verdicts
+(none for a pipeline check: smoke-scale runs)."""
 
 from __future__ import annotations
 
@@ -14,7 +15,8 @@ from . import figures as F
 from . import legacy as L
 from . import marks
 from .progress import progress, progress_markdown
-from .readme import provenance, report_command, write_readme, write_runs_md
+from .readme import (banner, is_pipeline_check, provenance, report_command, write_claims_md, write_progress_md,
+                     write_readme, write_runs_md, write_sanity_md)
 from .runs import load_all_traces, load_metrics, load_summaries, load_traces, load_training, load_weights, seed_table
 from .tables import (extra_markdown, make_extra_table, make_table3, make_table4, seeds3, seeds4, seeds_extra,
                      table3_markdown,
@@ -27,6 +29,9 @@ def build(runs_root: Path, out: Path, legacy_root: Path | None = None, scale: st
     out.mkdir(parents=True, exist_ok=True)
     summaries, metrics, weights = load_summaries(runs_root), load_metrics(runs_root), load_weights(runs_root)
     command = report_command(runs_root, out, legacy_root, scale)
+    check = is_pipeline_check(scale, summaries)
+    if check:
+        print(banner(scale, summaries, metrics).replace("> ", "", 1).replace("**", ""))
     prov = provenance(command, summaries, metrics)
     t3, t4 = make_table3(metrics), make_table4(metrics)
     write_table(t3, table3_markdown(t3, metrics), out / "table3", seeds3(metrics), prov)
@@ -72,15 +77,26 @@ def build(runs_root: Path, out: Path, legacy_root: Path | None = None, scale: st
         (5, C.CLAIM_TITLES[4], *C.claim_no_torque(metrics)),
     ]
     write_runs_md(out, command, summaries, metrics, fw)
+    write_sanity_md(out, command, metrics)
     prog = progress(metrics, runs_root, out / "in_progress", scale)
-    write_readme(out, command, summaries, metrics, t3, t4, figures, claims, extra, progress_markdown(prog, scale, summaries))
+    prog_md = progress_markdown(prog, scale, summaries)
+    write_progress_md(out, command, prog_md)
+    if check:
+        (out / "claims.md").unlink(missing_ok=True)  # a pipeline check has no verdicts to keep
+    else:
+        write_claims_md(out, command, claims, t3, t4)
+    write_readme(out, command, summaries, metrics, t3, t4, figures, claims, extra, prog_md, fw=fw, contact=stats4,
+                 scale=scale)
     if legacy_root is not None:
         wrote = L.write_into(out / "STATUS.md", L.legacy_markdown(L.legacy_table(load_metrics(legacy_root), metrics)))
         print(f"{'wrote' if wrote else 'skipped'} the legacy table of {out / 'STATUS.md'}"
               + ("" if wrote else f": no file with its marker lines ({L.BEGIN[:24]}...)"))
     print(f"wrote {out / 'table3.csv'}, {out / 'table4.csv'}, {out / 'README.md'}, {out / 'runs.md'}")
-    for num, title, verdict, _ in claims:
-        print(f"claim ({num}) {title}: {verdict}")
+    if check:
+        print("pipeline check: no claim verdicts at this scale")
+    else:
+        for num, title, verdict, _ in claims:
+            print(f"claim ({num}) {title}: {verdict}")
     return {"table3": t3, "table4": t4, "figures": figures, "claims": claims, "contact": stats4, "progress": prog}
 
 

@@ -254,6 +254,7 @@ def claim_contact(traces, mark: str = "") -> tuple[str, str, dict | None]:
     for st in per_seed.values():
         st["ratio"] = st["mean_contact"] / st["mean_flight"] if st["mean_flight"] > 0 else float("nan")
     s = per_seed[min(per_seed)]
+    s["seed_ratios"] = {k: v["ratio"] for k, v in per_seed.items()}  # the claims table quotes them
     ratio = s["ratio"]
     criterion = (f"criterion: ratio >= {CONTACT_RATIO_MIN} (several seeds: its 95% interval over seeds above it;"
                  " below 1, not supported) and a majority of robots")

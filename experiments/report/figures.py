@@ -23,34 +23,49 @@ from .traces import air_times_from_traces, pick_agent, speed_over_time, trace_dt
 from .weights import W_POS, W_TAU, weight_curves  # noqa: E402
 
 DPI, FIGSIZE = 120, (7, 4)
+WIDE = (10.5, 4)  # a figure whose legend sits right of its axes
 
 
-def _finish(fig, ax, title: str, path: Path, fontsize: int) -> bool:
-    """Title, grid and legend; write the figure and close it."""
+def _finish(fig, ax, title: str, path: Path, fontsize: int, outside: bool = False) -> bool:
+    """Title, grid and legend (none when nothing is labelled; with outside, right of the axes,
+    so that many entries never cover a curve or the axis labels); write the figure and close it."""
     ax.set_title(title)
     ax.grid(alpha=0.3)
-    ax.legend(fontsize=fontsize, loc="best")
+    if ax.get_legend_handles_labels()[0]:
+        if outside:
+            ax.legend(fontsize=fontsize, loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0)
+        else:
+            ax.legend(fontsize=fontsize, loc="best")
     fig.tight_layout()
-    fig.savefig(path, dpi=DPI)
+    fig.savefig(path, dpi=DPI, bbox_inches="tight")
     plt.close(fig)
     return True
+
+
+def _cell_colours(cells) -> dict:
+    """One colour per (task, terrain, controller), in sorted order; tab20 when the ten of the
+    default cycle would repeat."""
+    cells = sorted(set(cells))
+    cmap = plt.get_cmap("tab10" if len(cells) <= 10 else "tab20")
+    return {c: cmap(i % cmap.N) for i, c in enumerate(cells)}
 
 
 def _plot_curves(curves: dict, ylabel: str, title: str, path: Path) -> bool:
     if not curves:
         return False
-    fig, ax = plt.subplots(figsize=FIGSIZE)
+    fig, ax = plt.subplots(figsize=WIDE)
+    colours = _cell_colours(k[:3] for k in curves)
     for key, c in curves.items():
         n = int(c["seeds"].max())
         progress = "" if c["finished"].iloc[0] else f" seed {key[3]} (in progress: {int(c['env_step'].max())} steps)"
-        line, = ax.plot(c["env_step"], c["mean"], lw=1.4, ls="-" if not progress else "--",
+        line, = ax.plot(c["env_step"], c["mean"], lw=1.4, ls="-" if not progress else "--", color=colours[key[:3]],
                         label=run_label(*key[:3]) + (f" ({n} seeds: mean, min-max band)" if n > 1 else "") + progress)
         if n > 1:
             ax.fill_between(c["env_step"], c["min"], c["max"], color=line.get_color(), alpha=0.2)
     ax.set_xlabel("training env steps per robot (policy steps of 0.02 s)")
     ax.set_ylabel(ylabel)
     ax.set_ylim(-0.02, 1.02)
-    return _finish(fig, ax, title, path, fontsize=8)
+    return _finish(fig, ax, title, path, fontsize=8, outside=True)
 
 
 def plot_w_pos(weights: pd.DataFrame, path: Path) -> bool:
@@ -109,9 +124,9 @@ def plot_no_torque(tr_none: pd.DataFrame, tr_abl: pd.DataFrame, path: Path) -> b
         return False
     fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 4), gridspec_kw={"width_ratios": [3, 2]})
     air = {}
-    for tr, lab, col in ((tr_none, "with torque (plain)", "C0"), (tr_abl, "torque removed", "C1")):
+    for tr, lab, col, ls in ((tr_none, "with torque (plain)", "C0", "-"), (tr_abl, "torque removed", "C1", "--")):
         s = speed_over_time(tr)
-        a1.plot(s["t_s"], s["mean"], color=col, lw=1.3, label=f"{lab}: mean over robots")
+        a1.plot(s["t_s"], s["mean"], color=col, lw=1.3, ls=ls, label=f"{lab}: mean over robots")
         a1.fill_between(s["t_s"], s["mean"] - s["std"].fillna(0), s["mean"] + s["std"].fillna(0),
                         color=col, alpha=0.2, label=f"{lab}: ± std")
         air[lab] = (air_times_from_traces(tr)["air_s"].to_numpy(), col)
@@ -126,6 +141,7 @@ def plot_no_torque(tr_none: pd.DataFrame, tr_abl: pd.DataFrame, path: Path) -> b
         for lab, (v, col) in air.items():
             if v.size:
                 a2.hist(v, bins=bins, density=True, histtype="step", lw=1.5, color=col,
+                        ls="-" if lab.startswith("with") else "--",
                         label=f"{lab}: mean {v.mean():.3f} s (n={v.size})")
     else:
         a2.text(0.5, 0.5, "no complete flight phases", ha="center", va="center", transform=a2.transAxes)
@@ -133,7 +149,8 @@ def plot_no_torque(tr_none: pd.DataFrame, tr_abl: pd.DataFrame, path: Path) -> b
     a2.set_ylabel("density [1/s]")
     a2.set_title("foot air-time distribution (all legs)", fontsize=10)
     a2.grid(alpha=0.3)
-    a2.legend(fontsize=7, loc="best")
+    if a2.get_legend_handles_labels()[0]:
+        a2.legend(fontsize=7, loc="best")
     seed = f", training seed {int(tr_none.seed.iloc[0])}" if "seed" in tr_none else ""
     fig.suptitle(f"Fig. 6: dash, proposed policy with vs without the torque command{seed}")
     fig.tight_layout()
@@ -148,21 +165,32 @@ def plot_action_std(training: pd.DataFrame, legacy: pd.DataFrame, path: Path) ->
     have_legacy = len(legacy) and "final_action_std" in legacy
     if not len(training) and not have_legacy:
         return False
-    fig, ax = plt.subplots(figsize=FIGSIZE)
-    if len(training):
-        for (task, terrain, controller, seed, setup), g in training.groupby(
-                ["task", "terrain", "controller", "seed", "setup"]):
-            ax.plot(g.iteration, g.action_std, lw=1.4,
-                    label=f"{run_label(task, terrain, controller)} seed {seed} ({setup})")
+    fig, ax = plt.subplots(figsize=WIDE)
+    cells = ([tuple(k) for k in training[["task", "terrain", "controller"]].drop_duplicates().to_numpy()]
+             if len(training) else [])
     if have_legacy:
-        for r in legacy.dropna(subset=["final_action_std"]).itertuples():
-            ax.plot([r.iterations - 1], [r.final_action_std], marker="o", ls="none",
-                    label=f"{run_label(r.task, r.terrain, r.controller)} seed {r.seed} final "
-                          f"(legged_gym, ideal; earlier physics)")
+        cells += [(r.task, r.terrain, r.controller) for r in legacy.dropna(subset=["final_action_std"]).itertuples()]
+    colours = _cell_colours(cells)
+    if len(training):  # one colour per cell, its seeds drawn alike and named once
+        styles = ("-", "--", ":", "-.")
+        for cell_key, g in training.groupby(["task", "terrain", "controller"]):
+            runs = list(g.groupby(["seed", "setup"]))
+            for i, ((seed, setup), r) in enumerate(runs):
+                ax.plot(r.iteration, r.action_std, lw=1.1, color=colours[cell_key], ls=styles[i % len(styles)],
+                        label=f"{run_label(*cell_key)} ({len(runs)} seed{'s' if len(runs) > 1 else ''})"
+                        if i == 0 else None)
+    if have_legacy:
+        for k, r in enumerate(legacy.dropna(subset=["final_action_std"]).itertuples()):
+            ax.plot([r.iterations - 1], [r.final_action_std], marker="o", ls="none", mec="k", ms=6,
+                    color=colours[(r.task, r.terrain, r.controller)],
+                    label="earlier runs' final std (legged_gym recipe, ideal motors; colour: its cell)"
+                    if k == 0 else None)
     ax.set_xlabel("PPO iteration")
     ax.set_ylabel("mean action std [-] (actions clipped to [-1, 1])")
     ax.set_ylim(bottom=0.0)
-    return _finish(fig, ax, "exploration noise over training", path, fontsize=7)
+    setups = ", ".join(sorted({str(x) for x in training["setup"]})) if len(training) else ""
+    title = "exploration noise over training" + (f" (recipe, motors: {setups}; line style: seed)" if setups else "")
+    return _finish(fig, ax, title, path, fontsize=7, outside=True)
 
 
 # (panel title, task, terrains, controllers, ratio columns of its table)

@@ -1,6 +1,6 @@
-"""results/README.md, one page: the setup, the tables, the figures, the claims' verdicts, the
-disagreements; and results/runs.md beside it: every training run and evaluation with its
-commit (the provenance the page rests on)."""
+"""results/README.md, one page: the verdict, the claims table, Tables III and IV, the setup, the
+figures; and the files it links beside it: runs.md (every training run and evaluation with its
+commit, the provenance the page rests on), claims.md, sanity.md, progress.md."""
 
 from __future__ import annotations
 
@@ -11,7 +11,7 @@ import pandas as pd
 from . import marks
 from .runs import machine_wall_s, wall_s
 from .claims import METHOD
-from .tables import T3_RATIOS, T4_RATIOS, extra_markdown, table3_markdown, table4_markdown
+from .tables import CI_NOTE, T3_RATIOS, T4_RATIOS, extra_markdown
 from .text import MISSING, fmt, md_table, run_label, short_commit
 from .weights import W_POS, W_TAU
 
@@ -122,23 +122,6 @@ def sanity_markdown(metrics: pd.DataFrame) -> str:
     return head + "\n" + ("\n" + "\n".join(lines) + "\n" if lines else "") + tail
 
 
-def _status_notes(out: Path) -> list[str]:
-    """The current section of the hand-written STATUS.md beside the results (its first ``##``
-    section: what is missing and why), and a link to the rest (history, provenance)."""
-    p = out / "STATUS.md"
-    if not p.exists():
-        return []
-    current, seen = [], False
-    for line in p.read_text().rstrip().splitlines():
-        if line.startswith("## "):
-            if seen:
-                break
-            seen = True
-        current.append(line)
-    return ["\n".join(current).rstrip(), "",
-            "History of earlier runs and the provenance of every file: [STATUS.md](STATUS.md).", ""]
-
-
 def run_commits(summaries: pd.DataFrame, metrics: pd.DataFrame) -> list[str]:
     """Every commit a number rests on: each session of every training (commits_all_sessions,
     or the last session's commit where a summary.json predates it) and every evaluation."""
@@ -219,64 +202,125 @@ def write_runs_md(out: Path, command: str, summaries, metrics, fw) -> str:
     return text
 
 
-def write_readme(out: Path, command: str, summaries, metrics, t3, t4, figures: dict, claims,
-                 extra: pd.DataFrame | None = None, progress_md: str | None = None) -> str:
-    scales = _scales(summaries)
-    seeds = sorted({int(s) for s in pd.concat([summaries.get("seed", pd.Series(dtype=int)),
-                                                metrics.get("seed", pd.Series(dtype=int))]).dropna()})
-    commits = run_commits(summaries, metrics)
-    run_cpus = sorted({int(c) for c in summaries.get("cpu_count", pd.Series(dtype=float)).dropna()})
-    wall = wall_s(summaries).dropna()
-    lines = [
-        "# Results",
-        "",
-        f"Made by `{command}` from the run files only,"
-        " but for the status notes, which are the first section of the hand-written STATUS.md."
-        " Every run and evaluation behind these numbers, with its commit: [runs.md](runs.md).",
-        "",
-        *_status_notes(out),
-        *(["## Progress (from the run files)", "", progress_md] if progress_md else []),
-        "## Setup",
-        "",
-        f"- Scale(s): {', '.join(scales) or 'n/a'}; seeds run: {', '.join(map(str, seeds)) or 'n/a'}"
-        + (" (which cell has which: the progress table above)." if progress_md else "."),
-        f"- Commits (every training session and evaluation): {', '.join(short_commit(c) for c in commits) or 'n/a'}"
-        + (" (`-dirty`: trained with uncommitted changes, whose diff the run's git/ folder under runs/ keeps)."
-           if any("dirty" in c for c in commits) else "."),
-        f"- Machine: {', '.join(map(str, run_cpus))} CPU cores (summary.json `cpu_count` of the trainings)."
-        if run_cpus else "- Machine: n/a (no summary.json records it).",
-        f"- Training wall time: {wall.sum() / 3600:.1f} h summed over {len(wall)} runs"
-        f" ({wall.min() / 60:.0f}-{wall.max() / 60:.0f} min each; summary.json, resumes included);"
-        f" {machine_hours(summaries):.1f} h of the machine, counting a run trained with one worker beside"
-        " another training as half."
-        if len(wall) else "- Training wall time: n/a (no summary.json).",
-        "",
-        "## Tables",
-        "",
-        "Returns are the sum over one 20 s evaluation episode of reward × policy step (0.02 s); the paper does"
-        " not give its units, episode length or time step, so only the unit-free ratios can be compared"
-        " directly with the paper's.",
-        "",
-        table3_markdown(t3, metrics),
-        table4_markdown(t4, metrics),
-        *([extra_markdown(extra, metrics)] if extra is not None and not extra.empty else []),
-        "## Physics sanity",
-        "",
-        sanity_markdown(metrics),
-        "## Figures",
-        "",
-    ]
-    for name, (ok, caption) in figures.items():
-        lines.append(f"![{caption}]({name})\n" if ok else f"- {name}: not produced ({caption}).\n")
-    lines += ["Final training weights per run: [runs.md](runs.md).", "", *_media(out),
-              "## The paper's claims", "", METHOD, ""]
-    for num, title, verdict, text in claims:
-        lines.append(f"{num}. **{title}: {verdict}.** {text}.")
+CHECK_BANNER = ("> **Pipeline check, not evidence.** This page was made at scale {scale} ({sizes}): it shows"
+                " that every stage of `make reproduce` runs end to end. Its numbers say nothing about the"
+                " paper, so no claim gets a verdict here; the results are in results/README.md.")
+
+
+def is_pipeline_check(scale: str, summaries: pd.DataFrame) -> bool:
+    """A report of smoke-scale runs (by --scale, or by every training's summary.json) is a
+    pipeline check: it carries the banner and no claim verdicts."""
+    scales = set(_scales(summaries))
+    return scale == "smoke" or (bool(scales) and scales <= {"smoke"})
+
+
+def banner(scale: str, summaries: pd.DataFrame, metrics: pd.DataFrame) -> str:
+    return CHECK_BANNER.format(scale=scale, sizes=f"trainings of {_sizes(summaries, 'num_envs', 'iterations', 'iterations')};"
+                                                  f" evaluations of {_sizes(metrics, 'num_episodes', 'episode_s', 's')}")
+
+
+def write_claims_md(out: Path, command: str, claims, t3: pd.DataFrame, t4: pd.DataFrame) -> str:
+    """results/claims.md: how the verdicts are decided, each claim's comparisons in full, and
+    where ours disagrees with the paper."""
+    lines = ["# The paper's claims: every comparison", "", f"Made by `{command}` from the run files only.", "",
+             METHOD, ""]
+    lines += [f"{num}. **{title}: {verdict}.** {text}." for num, title, verdict, text in claims]
     lines += ["", "## Where ours disagrees with the paper", "",
               "The unit-free ratios beside the paper's (its returns have no stated units), and every claim"
               " our runs do not support or whose means do not all point the paper's way.", ""]
     dis = disagreements(t3, t4, [(c[0], c[1], c[2]) for c in claims])
     lines += [f"- {d}" for d in dis] if dis else ["- nothing measured to compare."]
     text = "\n".join(lines) + "\n"
+    (out / "claims.md").write_text(text)
+    return text
+
+
+def write_sanity_md(out: Path, command: str, metrics: pd.DataFrame) -> str:
+    """results/sanity.md: every evaluation that breaks a physics sanity bound."""
+    text = ("# Physics sanity of every evaluation\n\n" f"Made by `{command}` from the run files only.\n\n"
+            + sanity_markdown(metrics))
+    (out / "sanity.md").write_text(text)
+    return text
+
+
+def write_progress_md(out: Path, command: str, progress_md: str) -> str:
+    """results/progress.md: which cell has which seed in which state (the plan of experiments/plan.py)."""
+    text = f"# Progress of the plan\n\nMade by `{command}` from the run files only.\n\n{progress_md}"
+    (out / "progress.md").write_text(text)
+    return text
+
+
+def _sanity_line(metrics: pd.DataFrame) -> str:
+    if metrics.empty:
+        return "No evaluation to check."
+    broken = metrics[metrics["has_sanity"] & metrics["sanity_broken"].map(bool)]
+    cells = sorted({run_label(r.task, r.terrain, r.controller) for r in broken.itertuples()})
+    return (f"{len(broken)} of {len(metrics)} evaluations {'breaks' if len(broken) == 1 else 'break'} a physics sanity bound"
+            + (f" ({marks.MARK}; cells: {', '.join(cells)})" if cells else "")
+            + ": [sanity.md](sanity.md) lists each.")
+
+
+def write_readme(out: Path, command: str, summaries, metrics, t3, t4, figures: dict, claims,
+                 extra: pd.DataFrame | None = None, progress_md: str | None = None, fw: pd.DataFrame | None = None,
+                 contact: dict | None = None, scale: str = "paper") -> str:
+    """results/README.md on one page: the verdict and the claims table first, then Tables III
+    and IV (one row per cell), the figures and the media; the detail sits in the files it links:
+    the table .md files (per seed, sanity, commits), claims.md, sanity.md, progress.md, runs.md.
+    A pipeline check (``is_pipeline_check``) gets the banner instead of verdicts."""
+    from . import summary as S
+
+    check = is_pipeline_check(scale, summaries)
+    fw = fw if fw is not None else pd.DataFrame()
+    scales = _scales(summaries)
+    seeds = sorted({int(s) for s in pd.concat([summaries.get("seed", pd.Series(dtype=int)),
+                                                metrics.get("seed", pd.Series(dtype=int))]).dropna()})
+    commits = run_commits(summaries, metrics)
+    run_cpus = sorted({int(c) for c in summaries.get("cpu_count", pd.Series(dtype=float)).dropna()})
+    wall = wall_s(summaries).dropna()
+    lines = ["# Results", ""]
+    if check:
+        lines += [banner(scale, summaries, metrics), ""]
+    else:
+        lines += [f"**{S.verdict_sentence(claims)}**", ""]
+    lines += [f"Made by `{command}` from the run files only. Every run and evaluation with its commit:"
+              " [runs.md](runs.md); how the results came about: [STATUS.md](STATUS.md).", ""]
+    if not check:
+        lines += ["## The paper's claims", "",
+                  S.claims_markdown(claims, metrics, fw, contact),
+                  "Each verdict rests on 95% t intervals over seeds (supported: the interval lies on the paper's"
+                  " side of no effect; not supported: on the other side; unclear: it straddles it, or one seed)."
+                  " Every comparison with its interval, and the method: [claims.md](claims.md).", ""]
+    lines += ["## Table III: velocity tracking", "", S.table3_narrow(metrics),
+              "Per seed, the tracking errors, sanity and commits: [table3.md](table3.md).", "",
+              "## Table IV: dash on flat ground", "", S.table4_narrow(metrics),
+              "Per seed, net speed, sanity and commits: [table4.md](table4.md).", ""]
+    if extra is not None and not extra.empty:
+        lines += ["## Beyond the paper's tables", "", "Other controllers on the same protocol (no paper numbers to compare):", "",
+                  extra_markdown(extra).split("\n\n", 1)[1].rstrip("\n") + "\n",
+                  "Per seed: [table_extra.md](table_extra.md).", ""]
+    lines += ["Returns are the sum over one 20 s evaluation episode of reward × policy step (0.02 s); the paper"
+              " gives no units, episode length or time step, so only the unit-free ratios compare directly:", "",
+              S.ratios_markdown(t3, t4), CI_NOTE, "",
+              f"{marks.MARK} the policy breaks a physics sanity bound in some seed (a1_softmix.sanity: "
+              + ", ".join(f"{k} <= {v:g}" for k, v in marks.BOUNDS.items())
+              + "): its numbers do not describe a gait a real A1 could run. " + _sanity_line(metrics), ""]
+    lines += ["## Setup", "",
+              f"- Scale: {', '.join(scales) or 'n/a'}; seeds: {', '.join(map(str, seeds)) or 'n/a'}"
+              + ("; which cell has which, and what is left: [progress.md](progress.md)." if progress_md else "."),
+              f"- Commits: {len(commits)} (every training session and evaluation), each beside its run in [runs.md](runs.md)"
+              + (" (`-dirty`: trained with uncommitted changes, whose diff the run's git/ folder under runs/ keeps)."
+                 if any("dirty" in c for c in commits) else "."),
+              f"- Machine: {', '.join(map(str, run_cpus))} CPU cores (summary.json `cpu_count` of the trainings)."
+              if run_cpus else "- Machine: n/a (no summary.json records it).",
+              f"- Training wall time: {wall.sum() / 3600:.1f} h summed over {len(wall)} runs"
+              f" ({wall.min() / 60:.0f}-{wall.max() / 60:.0f} min each; summary.json, resumes included);"
+              f" {machine_hours(summaries):.1f} h of the machine, counting a run trained with one worker beside"
+              " another training as half."
+              if len(wall) else "- Training wall time: n/a (no summary.json).",
+              "", "## Figures", ""]
+    for name, (ok, caption) in figures.items():
+        lines.append(f"![{caption}]({name})\n" if ok else f"- {name}: not produced ({caption}).\n")
+    lines += ["Final training weights per run: [runs.md](runs.md).", "", *_media(out)]
+    text = "\n".join(lines).rstrip("\n") + "\n"
     (out / "README.md").write_text(text)
     return text

@@ -161,9 +161,13 @@ def test_build_writes_tables_figures_readme(runs, tmp_path):
     assert verdicts[5] == f"unclear ({agree})"  # vx 1.0 -> 0.6, air 0.2 -> 0.15 (seed 1 only)
     readme = (out / "README.md").read_text()
     assert "![" in readme and "fig6_no_torque_ablation.png" in readme
-    # return, fall rate, real speed (— : the fixture's metrics.json predate the sanity figures)
-    assert "| flat | 40.00 / 55.53 | 0.250 | — | 20.00 / 39.58 | 0.500 | — | 50.00 / 64.36 | 0.000 | — |" in readme
-    assert "mean vx 1.000 -> 0.600 m/s" in readme  # two seeds with, one without: quoted over the common one
+    # one row per cell: return, the paper's, fall rate, real speed (— : the fixture's metrics.json
+    # predate the sanity figures), vx RMSE, seeds
+    assert "| flat | proposed | 40.00 | 55.53 | 0.250 | — | 0.300 | 1 |" in readme
+    assert "| uneven | MPC | not run | 62.63 | — | — | — | 0 |" in readme
+    # two seeds with, one without: quoted over the common one, in the claims table and in claims.md
+    assert "mean vx 1.000 → 0.600 m/s, air time 0.200 → 0.150 s (seed 1)" in readme
+    assert "mean vx 1.000 -> 0.600 m/s" in (out / "claims.md").read_text()
 
 
 def test_readme_keeps_setup_tables_figures_claims_and_the_run_lists_go_to_runs_md(runs, tmp_path):
@@ -175,8 +179,10 @@ def test_readme_keeps_setup_tables_figures_claims_and_the_run_lists_go_to_runs_m
     assert "Final training weights" in runs_md
     assert "Training runs (summary.json" not in readme and "Evaluations (metrics.json" not in readme
     assert "[runs.md](runs.md)" in readme
-    for section in ("## Setup", "## Tables", "## Figures", "## The paper's claims"):
+    for section in ("## The paper's claims", "## Table III: velocity tracking", "## Table IV: dash on flat ground",
+                    "## Setup", "## Figures"):
         assert section in readme, section
+    assert "[claims.md](claims.md)" in readme and "[table3.md](table3.md)" in readme
 
 
 def test_the_pages_name_the_command_that_made_them_and_it_parses_back_to_the_same_arguments(tmp_path):
@@ -206,15 +212,43 @@ def test_missing_runs_do_not_crash(tmp_path):
     assert "not run" in (out / "README.md").read_text()
 
 
-def test_readme_carries_the_current_status_section_and_links_the_history(tmp_path):
+def test_readme_links_the_history_in_status_md_without_copying_it(tmp_path):
     out = tmp_path / "results"
     out.mkdir()
     (out / "STATUS.md").write_text("## Status (today)\n\nretraining.\n\n## History\n\nold runs.\n")
     R.build(tmp_path / "nothing_here", out)
     readme = (out / "README.md").read_text()
-    assert "## Status (today)" in readme and "retraining." in readme
-    assert "old runs." not in readme and "## History" not in readme
+    assert "retraining." not in readme and "old runs." not in readme and "## History" not in readme
     assert "[STATUS.md](STATUS.md)" in readme
+
+
+def test_the_readme_opens_with_the_verdict_and_states_each_footnote_once_on_one_page(runs, tmp_path):
+    from experiments.report.tables import CI_NOTE
+
+    out = tmp_path / "results"
+    R.build(runs, out)
+    readme = (out / "README.md").read_text()
+    lines = readme.splitlines()
+    assert lines[2] == ("**The reproduction does not confirm the paper: of its five claims our runs support none,"
+                        " contradict none and leave five unclear (claims 1, 2, 3, 4, 5).**")
+    assert len(lines) <= 160
+    assert readme.count(CI_NOTE) == 1 and readme.count("the policy breaks a physics sanity bound") == 1
+    assert "| # | claim | the paper's evidence | ours (seed means) | verdict |" in readme
+
+
+def test_a_smoke_report_says_it_is_a_pipeline_check_and_gives_no_verdict(runs, tmp_path, capsys):
+    out = tmp_path / "results"
+    (out).mkdir()
+    (out / "claims.md").write_text("stale")
+    R.build(runs, out, scale="smoke")
+    readme = (out / "README.md").read_text()
+    assert readme.splitlines()[2].startswith("> **Pipeline check, not evidence.** This page was made at scale smoke")
+    assert "## The paper's claims" not in readme
+    assert not any(w in readme for w in ("supported", "unclear", "does not confirm"))
+    assert not (out / "claims.md").exists()
+    printed = capsys.readouterr().out
+    assert printed.startswith("Pipeline check, not evidence.")
+    assert "pipeline check: no claim verdicts at this scale" in printed and "claim (1)" not in printed
 
 
 def test_a_run_still_training_is_labelled_in_progress_with_the_setup_of_its_hydra_config(tmp_path):

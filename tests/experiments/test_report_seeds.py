@@ -229,17 +229,19 @@ def test_the_dash_seed_table_shows_a_circling_policys_net_speed_beside_its_real_
     assert "| flat | hybrid | seed 1 | 300.00 | 0.250 | 2.500 | 0.800 |" in md
 
 
-def test_build_writes_sanity_columns_per_seed_csv_and_the_readme_section(dash_tree, tmp_path):
+def test_build_writes_sanity_columns_per_seed_csv_and_the_sanity_page_the_readme_links(dash_tree, tmp_path):
     out = tmp_path / "results"
     R.build(dash_tree, out)
     csv = pd.read_csv(out / "table4.csv", index_col=0)
     assert csv.loc["flat", "hybrid_sanity"] == "ok" and "real_speed_m_s" in csv.loc["flat", "proposed_sanity"]
     seeds = pd.read_csv(out / "table4_seeds.csv")
     assert len(seeds) == 4 and set(seeds.columns) >= {"seed", "return", "fall_rate", "real_speed", "sanity"}
-    readme = (out / "README.md").read_text()
-    assert "## Physics sanity" in readme and "3 of 4 evaluations carry the figures" in readme
-    assert "- dash / flat / proposed, seed 1, eval/none (eval seed 12345): † real_speed_m_s 10.800 > 4" in readme
-    assert "dash / flat / hybrid, seed 1" not in readme.split("## Physics sanity")[1].split("## Figures")[0]
+    readme, sanity = (out / "README.md").read_text(), (out / "sanity.md").read_text()
+    assert "3 of 4 evaluations carry the figures" in sanity
+    assert "- dash / flat / proposed, seed 1, eval/none (eval seed 12345): † real_speed_m_s 10.800 > 4" in sanity
+    assert "dash / flat / hybrid, seed 1" not in sanity
+    assert ("1 of 4 evaluations breaks a physics sanity bound (†; cells: dash / flat / proposed):"
+            " [sanity.md](sanity.md) lists each.") in readme
 
 
 # --------------------------------------------------------------------------- loading
@@ -295,3 +297,26 @@ def test_each_seed_row_names_the_commits_its_evaluations_ran_at(tmp_path):
     md = (out / "table_extra.md").read_text()
     assert "| flat | joint_pd | seed 1 | 57.00 |" in md and md.splitlines()[-1].startswith(
         f"Made by `python -m experiments.report --runs {root} --out {out}` from the run files;")
+
+
+def test_the_verdict_sentence_counts_the_claims_by_their_verdicts():
+    from experiments.report.summary import verdict_sentence
+
+    claims = [(1, "a", "not supported"), (2, "b", "supported"), (3, "c", "unclear (one seed: no interval)"),
+              (4, "d", "supported (only where measured)"), (5, "e", "not measured")]
+    assert verdict_sentence(claims) == (
+        "The reproduction confirms the paper in part: of its five claims our runs support two (claims 2, 4),"
+        " contradict one (claim 1), leave one unclear (claim 3) and have not measured one (claim 5).")
+    assert verdict_sentence([(1, "a", "supported"), (2, "b", "supported")]).startswith(
+        "The reproduction confirms the paper: of its two claims our runs support two (claims 1, 2), contradict none")
+
+
+def test_the_claims_table_shortens_a_verdict_to_its_word_and_where_the_means_point():
+    from experiments.report.summary import short_verdict
+
+    assert short_verdict("not supported") == "not supported"
+    assert short_verdict("unclear (an interval straddles no effect; the means partly agree with the paper"
+                         " (2 of 3 comparisons))") == "unclear (the means agree in 2 of 3)"
+    assert short_verdict("unclear (one seed: no interval; the means go against the paper)") == \
+        "unclear (the means go against)"
+    assert short_verdict("supported (only where measured)") == "supported"
