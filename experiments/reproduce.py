@@ -6,12 +6,17 @@ other stage one job at a time on every core (the faster way for each: below). Ev
 be interrupted and started again: trainings resume from their last checkpoint and skip when finished; evaluations
 skip when their metrics.json was made from the same config and policy file (its
 ``fingerprint``; code changes do not count, each metrics.json names its commit, and
-``eval.redo=true`` runs them again). Paper scale writes results/;
-smoke scale writes scratch/smoke/results and never touches results/.
+``eval.redo=true`` runs them again). Paper scale trains into runs/paper and writes results/.
+
+Smoke scale is a pipeline check, not evidence: every stage at a tiny size, its console and its
+report say so, and no claim gets a verdict. Its stages run in scratch/smoke/ (``SMOKE_DIR``), so
+that its trainings and evaluations (scratch/smoke/runs/smoke/) sit beside its report
+(scratch/smoke/results) and never mix with runs/ or results/.
 """
 
 from __future__ import annotations
 
+import os
 import shutil
 import subprocess
 import sys
@@ -32,60 +37,74 @@ ROOT = Path(__file__).resolve().parent.parent
 # (legged_gym settings, ideal motors, implicit friction cone): kept for the history in
 # results/STATUS.md and the action-std figure, never mixed into the tables.
 LEGACY = ROOT / "results" / "runs_legacy"
+# Where a smoke pipeline runs: the Hydra run directories (runs/<scale>/...) are relative to it.
+SMOKE_DIR = ROOT / "scratch" / "smoke"
+SMOKE_BANNER = ("[reproduce] scale=smoke: a PIPELINE CHECK, not evidence. Every stage runs at a tiny size into "
+                "scratch/smoke/ (runs/ and results/ are not touched); its numbers say nothing about the paper.")
 
 
 @dataclass
 class Stage:
     name: str
     argv: list[str]
-    cost: float  # relative expected wall time, for the ETA
+    cost: float  # relative expected wall time at the stage's scale, for the ETA
 
 
-# The faster way per cell, measured on this 2-core machine over neighbouring iterations of one
-# run (results/speed/*_alone_vs_side_by_side.json): velocity/flat 2.17 s/it alone on 2 workers
-# vs 4.46 for each of two side by side (alone 3% faster), uneven 3.37 vs 5.70 (side by side
-# 15% faster), dash 3.62 vs 4.77 (34% faster); dash again, the two ways interleaved in 15-minute
-# blocks on one run (results/speed/dash_hybrid_interleaved.json): side by side 17-41% faster,
-# because alone the workers idle while the main process learns and hands steps out. So the flat
-# trainings run one at a time on both cores, the uneven and dash ones two at a time, one core
-# each (Hydra's joblib launcher): 28 h for the 20, against 34 h one at a time.
+# Alone, a training's workers idle while its main process learns and hands out steps; a second
+# training beside it fills those gaps. So the uneven and dash trainings, whose steps cost the
+# most, run two at a time on one core each (Hydra's joblib launcher), and the flat velocity ones
+# alone on both cores. The measurements behind this: docs/speed.md, "Alone or side by side".
 SIDE_BY_SIDE = ["hydra/launcher=joblib", "hydra.launcher.n_jobs=2", "env.num_workers=1", "train.torch_threads=1"]
 
 
+def work_dir(scale: str) -> Path:
+    """Where the stages run: the repository at paper scale, SMOKE_DIR for the smoke check."""
+    return ROOT if scale == "paper" else SMOKE_DIR
+
+
 def stages(scale: str, out: Path) -> list[Stage]:
+    """The pipeline's stages. Costs: at paper scale the trainings' hours dominate (relative
+    s/it per cell, docs/speed.md); at smoke scale every job is mostly its process start, so a
+    stage costs about its number of jobs (seconds on 2 cores, from a smoke run: docs/speed.md)."""
     s = f"scale={scale}"
     seeds = "seed=" + ",".join(map(str, SEEDS[scale]))
     train, evaluate = ["-m", "a1_softmix.train", "-m", *SIDE_BY_SIDE], ["-m", "a1_softmix.evaluate", "-m"]
     n = len(SEEDS[scale])
-    runs = ROOT / "runs" / scale
+    runs = work_dir(scale) / "runs" / scale
+    paper = scale == "paper"
+
+    def cost(at_paper: float, at_smoke: float) -> float:
+        return at_paper if paper else at_smoke
+
     return [
         *[Stage(f"train the {c} baseline ({t}, {tr}, seed 1)",
-                ["-m", "a1_softmix.train", f"+task={t}", f"terrain={tr}", f"controller={c}", s], 1.0)
+                ["-m", "a1_softmix.train", f"+task={t}", f"terrain={tr}", f"controller={c}", s], cost(1.0, 10))
           for t, tr, c in BASELINES],
         # a command-line terrain= replaces the sweep file's terrain axis (Hydra's basic sweeper)
         Stage(f"train Table III flat policies (velocity x flat x proposed,hybrid x {n} seeds, one at a time)",
-              ["-m", "a1_softmix.train", "-m", "+experiment=table3", "terrain=flat", seeds, s], 2.0 * n),
+              ["-m", "a1_softmix.train", "-m", "+experiment=table3", "terrain=flat", seeds, s], cost(2.0 * n, 10 + 5 * n)),
         Stage(f"train Table III uneven policies (velocity x uneven x proposed,hybrid x {n} seeds, two at a time)",
-              [*train, "+experiment=table3", "terrain=uneven", seeds, s], 2.6 * n),
+              [*train, "+experiment=table3", "terrain=uneven", seeds, s], cost(2.6 * n, 10 + 5 * n)),
         Stage(f"train Table IV policies (dash x flat x proposed,hybrid x {n} seeds, two at a time)",
-              [*train, "+experiment=table4", seeds, s], 2.2 * n),
-        Stage("evaluate Table III policies", [*evaluate, "+experiment=table3", seeds, s], 0.1 * n),
-        Stage("evaluate Table IV policies", [*evaluate, "+experiment=table4", seeds, s], 0.05 * n),
+              [*train, "+experiment=table4", seeds, s], cost(2.2 * n, 10 + 5 * n)),
+        Stage("evaluate Table III policies", [*evaluate, "+experiment=table3", seeds, s], cost(0.1 * n, 8 + 8 * n)),
+        Stage("evaluate Table IV policies", [*evaluate, "+experiment=table4", seeds, s], cost(0.05 * n, 8 + 4 * n)),
         *[Stage(f"evaluate the {c} baseline ({t}, {tr})",
-                ["-m", "a1_softmix.evaluate", f"+task={t}", f"terrain={tr}", f"controller={c}", s], 0.03)
+                ["-m", "a1_softmix.evaluate", f"+task={t}", f"terrain={tr}", f"controller={c}", s], cost(0.03, 8))
           for t, tr, c in BASELINES],
         Stage(f"evaluate the MPC (velocity x flat,uneven x {len(MPC_EVAL_SEEDS[scale])} eval seeds)",
-              [*evaluate, "+experiment=mpc", "eval.seed=" + ",".join(map(str, MPC_EVAL_SEEDS[scale])), s], 0.9),
+              [*evaluate, "+experiment=mpc", "eval.seed=" + ",".join(map(str, MPC_EVAL_SEEDS[scale])), s],
+              cost(0.9, 8 + 8 * len(MPC_EVAL_SEEDS[scale]))),
         Stage("evaluate the no-torque ablation (velocity x flat,uneven)",
-              [*evaluate, "+experiment=ablation", seeds, s], 0.1 * n),
+              [*evaluate, "+experiment=ablation", seeds, s], cost(0.1 * n, 8 + 4 * n)),
         Stage("evaluate the no-torque ablation (dash)",
-              [*evaluate, "+task=dash", "controller=proposed", "ablation=no_torque", seeds, s], 0.05 * n),
+              [*evaluate, "+task=dash", "controller=proposed", "ablation=no_torque", seeds, s], cost(0.05 * n, 8 + 2 * n)),
         Stage("figures, tables, report",
               ["-m", "experiments.report", "--runs", str(runs), "--out", str(out), "--scale", scale,
-               *(["--legacy", str(LEGACY)] if scale == "paper" and LEGACY.is_dir() else [])], 0.01),
-        Stage("collect policies and summaries", ["collect", str(runs), str(out)], 0.01),
+               *(["--legacy", str(LEGACY)] if scale == "paper" and LEGACY.is_dir() else [])], cost(0.01, 15)),
+        Stage("collect policies and summaries", ["collect", str(runs), str(out)], cost(0.01, 1)),
         Stage("GIFs of every seed-1 policy", ["gifs", str(runs), str(out / "gifs"), "4.0" if scale == "paper" else "0.4"],
-              0.02),
+              cost(0.02, 40)),
     ]
 
 
@@ -159,7 +178,12 @@ def main(argv: list[str]) -> int:
     if scale not in ("paper", "smoke"):
         print(f"error: scale={scale}: allowed: paper, smoke", file=sys.stderr)
         return 2
-    out = Path(opts.get("out", ROOT / ("results" if scale == "paper" else "scratch/smoke/results")))
+    out = Path(opts.get("out", ROOT / "results" if scale == "paper" else SMOKE_DIR / "results")).resolve()
+    cwd = work_dir(scale)
+    cwd.mkdir(parents=True, exist_ok=True)
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(ROOT), *filter(None, [os.environ.get("PYTHONPATH")])]))
+    if scale != "paper":
+        print(SMOKE_BANNER, flush=True)
     plan = stages(scale, out)
     total = sum(st.cost for st in plan)
     done_cost, t0 = 0.0, time.time()
@@ -173,13 +197,14 @@ def main(argv: list[str]) -> int:
         elif st.argv[0] == "gifs":
             render_all(Path(st.argv[1]), Path(st.argv[2]), float(st.argv[3]))
         else:
-            r = subprocess.run([sys.executable, *st.argv], cwd=ROOT)
+            r = subprocess.run([sys.executable, *st.argv], cwd=cwd, env=env)
             if r.returncode != 0:
                 print(f"[reproduce] stage failed (exit {r.returncode}): {' '.join(st.argv)}; "
                       "fix it and run again: finished work is kept", file=sys.stderr)
                 return r.returncode
         done_cost += st.cost
-    print(f"[reproduce] done in {_fmt(time.time() - t0)}: {out}")
+    print(f"[reproduce] done in {_fmt(time.time() - t0)}: {out}"
+          + ("" if scale == "paper" else " (a pipeline check: no verdicts)"))
     return 0
 
 

@@ -57,3 +57,16 @@ def test_a_misspelt_or_unknown_argument_stops_before_any_stage(capsys):
         assert reproduce.main(argv) == 2
         err = capsys.readouterr().err.strip().splitlines()
         assert len(err) == 1 and err[0].startswith(f"error: {bad}") and "allowed" in err[0], err
+
+
+def test_the_smoke_check_trains_evaluates_and_reports_under_scratch_smoke_apart_from_runs():
+    out = reproduce.SMOKE_DIR / "results"
+    plan = reproduce.stages("smoke", out)
+    runs = str(reproduce.SMOKE_DIR / "runs" / "smoke")
+    report = next(st for st in plan if st.argv[:2] == ["-m", "experiments.report"])
+    assert report.argv[report.argv.index("--runs") + 1] == runs and "--scale" in report.argv
+    assert next(st for st in plan if st.argv[0] == "collect").argv[1:] == [runs, str(out)]
+    assert reproduce.work_dir("smoke") == reproduce.SMOKE_DIR and reproduce.work_dir("paper") == reproduce.ROOT
+    assert not any(str(reproduce.ROOT / "runs") in " ".join(st.argv) for st in plan)
+    # at smoke scale a stage costs about its jobs' process starts: no stage is priced at nothing
+    assert min(st.cost for st in plan) >= 1 and max(st.cost for st in plan) <= 60
