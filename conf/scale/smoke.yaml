@@ -1,5 +1,6 @@
 # @package _global_
-# A tiny run of the same pipeline (about a minute on 2 cores).
+# A tiny run of the same pipeline: a check that every stage runs, not evidence
+# (make reproduce SCALE=smoke: a few minutes on 2 cores, into scratch/smoke/).
 scale: smoke
 env:
   num_envs: 16
