@@ -17,9 +17,11 @@ Outputs in --out: table3.csv/.md, table3_seeds.csv, table4.csv/.md, table4_seeds
 (cells beyond the paper's tables, as the joint-PD baseline, when run), fig_tables.png,
 fig3_w_pos.png, fig4_w_tau.png, fig5_dash_torque_weight_contacts.png,
 fig6_no_torque_ablation.png, fig_action_std.png, runs.md (every run and evaluation with its
-commit) and README.md. Missing runs are "not run" in the tables; a figure without data is
-skipped (and said so). Every number in README.md is read from the run files; its status notes
-are the first section of the hand-written STATUS.md beside it.
+commit), claims.md (every comparison behind each verdict), sanity.md, progress.md and README.md
+(one page: the verdict, the claims table, Tables III and IV one row per cell, linking the rest).
+Missing runs are "not run" in the tables; a figure without data is skipped (and said so). Every
+number in README.md is read from the run files. A report of smoke-scale runs is a pipeline
+check: its README and console say so and give no claim verdicts (no claims.md).
 
 Where things are:
     runs.py     loading the run files (the only module that reads them), seeds of a cell
@@ -30,8 +32,10 @@ Where things are:
     traces.py   evaluation traces: flight phases, weight in contact vs in flight
     figures.py  figures 3-6
     claims.py   the paper's five claims and their verdicts
-    progress.py how far the plan (experiments/plan.py) has got: the README's progress table
-    readme.py   README.md
+    progress.py how far the plan (experiments/plan.py) has got: progress.md
+    summary.py  the README's first screen: the verdict sentence, the claims table, narrow tables
+    readme.py   README.md and the pages it links (runs.md, claims.md, sanity.md, progress.md)
+    legacy.py   the legacy-vs-now table of STATUS.md
     build.py    the pipeline and the command line
 """
 

@@ -35,7 +35,7 @@ CLAIM_TITLES = (
     "the torque weight concentrates at ground contact",
     "removing the torque path lowers dash speed and air time",
 )
-# Claim thresholds (stated in the README next to each verdict).
+# Claim thresholds (stated in claims.md next to each verdict).
 W_TAU_ABOUT_ZERO = 0.1      # velocity policies: final w_tau at most this is "about 0"
 W_TAU_NONTRIVIAL = 0.1      # dash policy: final w_tau at least this is "kept"
 CONTACT_RATIO_MIN = 1.05    # claim 4: mean w_tau in contact / in flight at least this
