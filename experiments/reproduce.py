@@ -65,7 +65,7 @@ def work_dir(scale: str) -> Path:
 def stages(scale: str, out: Path) -> list[Stage]:
     """The pipeline's stages. Costs: at paper scale the trainings' hours dominate (relative
     s/it per cell, docs/speed.md); at smoke scale every job is mostly its process start, so a
-    stage costs about its number of jobs (seconds on 2 cores, from a smoke run: docs/speed.md)."""
+    stage costs its seconds in a measured smoke run, by its number of jobs (docs/speed.md)."""
     s = f"scale={scale}"
     seeds = "seed=" + ",".join(map(str, SEEDS[scale]))
     train, evaluate = ["-m", "a1_softmix.train", "-m", *SIDE_BY_SIDE], ["-m", "a1_softmix.evaluate", "-m"]
@@ -78,33 +78,33 @@ def stages(scale: str, out: Path) -> list[Stage]:
 
     return [
         *[Stage(f"train the {c} baseline ({t}, {tr}, seed 1)",
-                ["-m", "a1_softmix.train", f"+task={t}", f"terrain={tr}", f"controller={c}", s], cost(1.0, 10))
+                ["-m", "a1_softmix.train", f"+task={t}", f"terrain={tr}", f"controller={c}", s], cost(1.0, 40))
           for t, tr, c in BASELINES],
         # a command-line terrain= replaces the sweep file's terrain axis (Hydra's basic sweeper)
         Stage(f"train Table III flat policies (velocity x flat x proposed,hybrid x {n} seeds, one at a time)",
-              ["-m", "a1_softmix.train", "-m", "+experiment=table3", "terrain=flat", seeds, s], cost(2.0 * n, 10 + 5 * n)),
+              ["-m", "a1_softmix.train", "-m", "+experiment=table3", "terrain=flat", seeds, s], cost(2.0 * n, 14 + 50 * n)),
         Stage(f"train Table III uneven policies (velocity x uneven x proposed,hybrid x {n} seeds, two at a time)",
-              [*train, "+experiment=table3", "terrain=uneven", seeds, s], cost(2.6 * n, 10 + 5 * n)),
+              [*train, "+experiment=table3", "terrain=uneven", seeds, s], cost(2.6 * n, 15 + 20 * n)),
         Stage(f"train Table IV policies (dash x flat x proposed,hybrid x {n} seeds, two at a time)",
-              [*train, "+experiment=table4", seeds, s], cost(2.2 * n, 10 + 5 * n)),
-        Stage("evaluate Table III policies", [*evaluate, "+experiment=table3", seeds, s], cost(0.1 * n, 8 + 8 * n)),
+              [*train, "+experiment=table4", seeds, s], cost(2.2 * n, 16 + 20 * n)),
+        Stage("evaluate Table III policies", [*evaluate, "+experiment=table3", seeds, s], cost(0.1 * n, 13 + 24 * n)),
         Stage("evaluate Table IV policies", [*evaluate, "+experiment=table4", seeds, s], cost(0.05 * n, 8 + 4 * n)),
         *[Stage(f"evaluate the {c} baseline ({t}, {tr})",
-                ["-m", "a1_softmix.evaluate", f"+task={t}", f"terrain={tr}", f"controller={c}", s], cost(0.03, 8))
+                ["-m", "a1_softmix.evaluate", f"+task={t}", f"terrain={tr}", f"controller={c}", s], cost(0.03, 16))
           for t, tr, c in BASELINES],
         Stage(f"evaluate the MPC (velocity x flat,uneven x {len(MPC_EVAL_SEEDS[scale])} eval seeds)",
               [*evaluate, "+experiment=mpc", "eval.seed=" + ",".join(map(str, MPC_EVAL_SEEDS[scale])), s],
-              cost(0.9, 8 + 8 * len(MPC_EVAL_SEEDS[scale]))),
+              cost(0.9, 10 + 32 * len(MPC_EVAL_SEEDS[scale]))),
         Stage("evaluate the no-torque ablation (velocity x flat,uneven)",
-              [*evaluate, "+experiment=ablation", seeds, s], cost(0.1 * n, 8 + 4 * n)),
+              [*evaluate, "+experiment=ablation", seeds, s], cost(0.1 * n, 8 + 14 * n)),
         Stage("evaluate the no-torque ablation (dash)",
-              [*evaluate, "+task=dash", "controller=proposed", "ablation=no_torque", seeds, s], cost(0.05 * n, 8 + 2 * n)),
+              [*evaluate, "+task=dash", "controller=proposed", "ablation=no_torque", seeds, s], cost(0.05 * n, 8 + 4 * n)),
         Stage("figures, tables, report",
               ["-m", "experiments.report", "--runs", str(runs), "--out", str(out), "--scale", scale,
-               *(["--legacy", str(LEGACY)] if scale == "paper" and LEGACY.is_dir() else [])], cost(0.01, 15)),
+               *(["--legacy", str(LEGACY)] if scale == "paper" and LEGACY.is_dir() else [])], cost(0.01, 18)),
         Stage("collect policies and summaries", ["collect", str(runs), str(out)], cost(0.01, 1)),
         Stage("GIFs of every seed-1 policy", ["gifs", str(runs), str(out / "gifs"), "4.0" if scale == "paper" else "0.4"],
-              cost(0.02, 40)),
+              cost(0.02, 118)),
     ]
 
 

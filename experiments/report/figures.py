@@ -55,10 +55,11 @@ def _plot_curves(curves: dict, ylabel: str, title: str, path: Path) -> bool:
         return False
     fig, ax = plt.subplots(figsize=WIDE)
     colours = _cell_colours(k[:3] for k in curves)
-    for key, c in curves.items():
+    for i, (key, c) in enumerate(curves.items()):
         n = int(c["seeds"].max())
+        lw = max(1.2, 2.8 - 0.4 * i)  # later curves thinner: ones that coincide still show
         progress = "" if c["finished"].iloc[0] else f" seed {key[3]} (in progress: {int(c['env_step'].max())} steps)"
-        line, = ax.plot(c["env_step"], c["mean"], lw=1.4, ls="-" if not progress else "--", color=colours[key[:3]],
+        line, = ax.plot(c["env_step"], c["mean"], lw=lw, ls="-" if not progress else "--", color=colours[key[:3]],
                         label=run_label(*key[:3]) + (f" ({n} seeds: mean, min-max band)" if n > 1 else "") + progress)
         if n > 1:
             ax.fill_between(c["env_step"], c["min"], c["max"], color=line.get_color(), alpha=0.2)

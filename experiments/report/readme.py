@@ -283,24 +283,27 @@ def write_readme(out: Path, command: str, summaries, metrics, t3, t4, figures: d
     else:
         lines += [f"**{S.verdict_sentence(claims)}**", ""]
     lines += [f"Made by `{command}` from the run files only. Every run and evaluation with its commit:"
-              " [runs.md](runs.md); how the results came about: [STATUS.md](STATUS.md).", ""]
+              " [runs.md](runs.md)" + ("; how the results came about: [STATUS.md](STATUS.md)."
+                                       if (out / "STATUS.md").exists() or not check else "."), ""]
     if not check:
         lines += ["## The paper's claims", "",
                   S.claims_markdown(claims, metrics, fw, contact),
                   "Each verdict rests on 95% t intervals over seeds (supported: the interval lies on the paper's"
                   " side of no effect; not supported: on the other side; unclear: it straddles it, or one seed)."
                   " Every comparison with its interval, and the method: [claims.md](claims.md).", ""]
-    lines += ["## Table III: velocity tracking", "", S.table3_narrow(metrics),
+    lines += ["## Table III: velocity tracking", "", S.table3_narrow(metrics, paper=not check),
               "Per seed, the tracking errors, sanity and commits: [table3.md](table3.md).", "",
-              "## Table IV: dash on flat ground", "", S.table4_narrow(metrics),
+              "## Table IV: dash on flat ground", "", S.table4_narrow(metrics, paper=not check),
               "Per seed, net speed, sanity and commits: [table4.md](table4.md).", ""]
     if extra is not None and not extra.empty:
         lines += ["## Beyond the paper's tables", "", "Other controllers on the same protocol (no paper numbers to compare):", "",
                   extra_markdown(extra).split("\n\n", 1)[1].rstrip("\n") + "\n",
                   "Per seed: [table_extra.md](table_extra.md).", ""]
-    lines += ["Returns are the sum over one 20 s evaluation episode of reward × policy step (0.02 s); the paper"
-              " gives no units, episode length or time step, so only the unit-free ratios compare directly:", "",
-              S.ratios_markdown(t3, t4), CI_NOTE, "",
+    if not check:
+        lines += ["Returns are the sum over one 20 s evaluation episode of reward × policy step (0.02 s); the"
+                  " paper gives no units, episode length or time step, so only the unit-free ratios compare"
+                  " directly:", "", S.ratios_markdown(t3, t4)]
+    lines += [CI_NOTE, "",
               f"{marks.MARK} the policy breaks a physics sanity bound in some seed (a1_softmix.sanity: "
               + ", ".join(f"{k} <= {v:g}" for k, v in marks.BOUNDS.items())
               + "): its numbers do not describe a gait a real A1 could run. " + _sanity_line(metrics), ""]

@@ -143,37 +143,39 @@ def claims_markdown(claims: list[tuple], metrics: pd.DataFrame, fw: pd.DataFrame
     return md_table(["#", "claim", "the paper's evidence", "ours (seed means)", "verdict"], rows)
 
 
-def _cell_row(metrics, task: str, terrain: str, c: str, paper: dict, keys) -> list[str]:
+def _cell_row(metrics, task: str, terrain: str, c: str, paper: dict | None, keys) -> list[str]:
+    """One cell's row; paper None: no paper column (a pipeline check sets no number beside the paper's)."""
     st = seed_table(metrics, task, terrain, c)
+    theirs = [] if paper is None else [fmt(paper[c], 2) if c in paper else "—"]
     if st.empty:
-        return [terrain, "MPC" if c == "mpc" else c, "not run", fmt(paper.get(c, "—"), 2), *["—"] * len(keys), "0"]
+        return [terrain, "MPC" if c == "mpc" else c, "not run", *theirs, *["—"] * len(keys), "0"]
     out = []
     for key in ("mean_return", *keys):
         iv = t_interval(st[key]) if key in st else t_interval([])
         out.append(fmt_ci(iv.mean, iv.half, 2 if key == "mean_return" else 3) if iv.n else "—")
     out[0] += marks.mark(st)
-    return [terrain, "MPC" if c == "mpc" else c, out[0], fmt(paper[c], 2) if c in paper else "—", *out[1:],
-            str(len(st))]
+    return [terrain, "MPC" if c == "mpc" else c, out[0], *theirs, *out[1:], str(len(st))]
 
 
 _T3_KEYS = ("fall_rate", "real_speed_m_s", "vx_rmse")
 _T4_KEYS = ("fall_rate", "real_speed_m_s", "mean_vx")
 
 
-def table3_narrow(metrics: pd.DataFrame) -> str:
-    """Table III, one row per (terrain, controller): return ± interval, the paper's, fall rate,
-    real speed, vx RMSE, seeds."""
-    rows = [_cell_row(metrics, "velocity", t, c, PAPER_T3[t], _T3_KEYS) for t in TERRAINS for c in T3_CONTROLLERS]
-    return md_table(["terrain", "controller", "return (ours)", "paper", "fall rate", "real speed [m/s]",
-                     "vx RMSE [m/s]", "seeds"], rows)
+def table3_narrow(metrics: pd.DataFrame, paper: bool = True) -> str:
+    """Table III, one row per (terrain, controller): return ± interval, the paper's (with paper),
+    fall rate, real speed, vx RMSE, seeds."""
+    rows = [_cell_row(metrics, "velocity", t, c, PAPER_T3[t] if paper else None, _T3_KEYS)
+            for t in TERRAINS for c in T3_CONTROLLERS]
+    return md_table(["terrain", "controller", "return (ours)", *(["paper"] if paper else []), "fall rate",
+                     "real speed [m/s]", "vx RMSE [m/s]", "seeds"], rows)
 
 
-def table4_narrow(metrics: pd.DataFrame) -> str:
+def table4_narrow(metrics: pd.DataFrame, paper: bool = True) -> str:
     """Table IV (dash, flat), one row per controller that was run."""
-    rows = [_cell_row(metrics, "dash", "flat", c, PAPER_T4["flat"], _T4_KEYS) for c in T4_CONTROLLERS
-            if c != "position_only" or not seed_table(metrics, "dash", "flat", c).empty]
-    return md_table(["terrain", "controller", "return (ours)", "paper", "fall rate", "real speed [m/s]",
-                     "mean vx [m/s]", "seeds"], rows)
+    rows = [_cell_row(metrics, "dash", "flat", c, PAPER_T4["flat"] if paper else None, _T4_KEYS)
+            for c in T4_CONTROLLERS if c != "position_only" or not seed_table(metrics, "dash", "flat", c).empty]
+    return md_table(["terrain", "controller", "return (ours)", *(["paper"] if paper else []), "fall rate",
+                     "real speed [m/s]", "mean vx [m/s]", "seeds"], rows)
 
 
 def ratios_markdown(t3: pd.DataFrame, t4: pd.DataFrame) -> str:

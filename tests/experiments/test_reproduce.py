@@ -68,5 +68,5 @@ def test_the_smoke_check_trains_evaluates_and_reports_under_scratch_smoke_apart_
     assert next(st for st in plan if st.argv[0] == "collect").argv[1:] == [runs, str(out)]
     assert reproduce.work_dir("smoke") == reproduce.SMOKE_DIR and reproduce.work_dir("paper") == reproduce.ROOT
     assert not any(str(reproduce.ROOT / "runs") in " ".join(st.argv) for st in plan)
-    # at smoke scale a stage costs about its jobs' process starts: no stage is priced at nothing
-    assert min(st.cost for st in plan) >= 1 and max(st.cost for st in plan) <= 60
+    # at smoke scale a stage costs its measured seconds: none at nothing, a few minutes in all
+    assert min(st.cost for st in plan) >= 1 and 2 * 60 < sum(st.cost for st in plan) < 20 * 60  # seconds
