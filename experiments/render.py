@@ -21,7 +21,6 @@ from hydra import compose, initialize_config_dir
 
 from a1_softmix.config import CONF_DIR, group_options, register_configs
 from a1_softmix.control.stack import ABLATIONS
-from a1_softmix.sim.bullet import pb
 from experiments.rollout import one_robot_rollout, policy_dt
 
 WIDTH, HEIGHT = 320, 240
@@ -35,26 +34,14 @@ def make_cfg(task: str, terrain: str, controller: str, overrides: list[str] = ()
                                   "env.sim.visual_shapes=true", *overrides])
 
 
-def camera_image(client: int, target, yaw: float, distance: float = 1.2, pitch: float = -20.0) -> np.ndarray:
-    """(HEIGHT, WIDTH, 3) uint8 view of ``target`` (the trunk position) from yaw/pitch [deg]."""
-    view = pb.computeViewMatrixFromYawPitchRoll(cameraTargetPosition=list(target), distance=distance, yaw=yaw,
-                                                pitch=pitch, roll=0.0, upAxisIndex=2, physicsClientId=client)
-    proj = pb.computeProjectionMatrixFOV(fov=60.0, aspect=WIDTH / HEIGHT, nearVal=0.05, farVal=20.0,
-                                         physicsClientId=client)
-    _, _, rgba, _, _ = pb.getCameraImage(WIDTH, HEIGHT, view, proj, renderer=pb.ER_TINY_RENDERER,
-                                         physicsClientId=client)
-    return np.asarray(rgba, dtype=np.uint8).reshape(HEIGHT, WIDTH, 4)[:, :, :3]
-
-
 def render(cfg, checkpoint: str | None, out: Path, seconds: float, seed: int = 0,
            command: list[float] | None = None, every: int = 2, yaw: float = 50.0) -> int:
     """Roll out one robot for ``seconds`` and write the GIF; returns the number of frames."""
     frames = []
 
-    def grab(k: int, client: int, body: int) -> None:
+    def grab(k: int, world) -> None:
         if k % every == 0:
-            pos, _ = pb.getBasePositionAndOrientation(body, physicsClientId=client)
-            frames.append(camera_image(client, pos, yaw))
+            frames.append(world.camera_image(0, yaw, WIDTH, HEIGHT))
 
     one_robot_rollout(cfg, checkpoint, seconds, seed, grab, command)
     out.parent.mkdir(parents=True, exist_ok=True)

@@ -203,6 +203,19 @@ def test_unknown_actuator_fails_in_one_line_naming_the_choices(tmp_path):
     assert lines == ["error: actuator=stepper: unknown actuator; allowed: a1_dc_motor, a1_motor, ideal, urdf"]
 
 
+def test_geared_rotor_links_add_the_armature_to_a_joints_effective_inertia():
+    """Oracle: PyBullet's own mass matrix, 1/((M + armature I)⁻¹)_jj (tests/rotor_oracle.py)."""
+    from a1_softmix.sim.pybullet_engine import rotors
+    from a1_softmix.sim.pybullet_engine.bullet import pybullet_data
+    from tests import rotor_oracle as R
+
+    plain = f"{pybullet_data.getDataPath()}/{robot.URDF}"
+    for joint in ("FR_upper_joint", "FR_lower_joint"):
+        without, with_armature = R.oracle_inertia(joint, 0.01)
+        assert R.effective_inertia(plain, None, joint) == pytest.approx(without, rel=0.03)
+        assert R.effective_inertia(rotors.rotor_urdf(0.01), rotors.GEAR, joint) == pytest.approx(with_armature, rel=0.05)
+
+
 def test_armature_slows_a_free_calf_in_the_env_world_and_lifts_the_clamp_for_the_rotors():
     """Through World (as the env builds it): the same stall torque spins a hung calf up
     about three times slower with 0.01 kg·m² of armature (link 0.005, oracle 0.016), and

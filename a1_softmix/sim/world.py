@@ -90,6 +90,12 @@ class World(Protocol):
         """(12, 12) joint-space mass matrix of robot i [kg·m²], rotor inertia included; full:
         (18, 18) with the engine's 6 base coordinates first."""
 
+    def camera_image(self, i: int, yaw: float, width: int, height: int, distance: float = 1.2,
+                     pitch: float = -20.0) -> np.ndarray:
+        """(height, width, 3) uint8 picture of robot i from a camera aimed at its trunk, yaw and
+        pitch [deg] about it at ``distance`` [m] (rendering only; the visual meshes need
+        ``env.sim.visual_shapes``)."""
+
     def close(self) -> None:
         """Free the engine's resources."""
 

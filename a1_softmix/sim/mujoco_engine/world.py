@@ -195,6 +195,25 @@ class MujocoWorld:
             rows[i, COL["contacts"]] = nc
             rows[i, COL["nontoe"]] = int((slots < 0).sum())
 
+    def camera_image(self, i: int, yaw: float, width: int, height: int, distance: float = 1.2,
+                     pitch: float = -20.0) -> np.ndarray:
+        """(height, width, 3) uint8 picture of robot i with MuJoCo's offscreen renderer; it needs
+        an OpenGL context (MUJOCO_GL=egl or osmesa on a headless machine)."""
+        try:
+            renderer = mujoco.Renderer(self.model, height=height, width=width)
+        except Exception as e:  # noqa: BLE001 - no GL context: one line, not a traceback
+            from a1_softmix.errors import ConfigError
+
+            raise ConfigError(f"env.sim.engine=mujoco: MuJoCo cannot render here ({type(e).__name__}: {e}); "
+                              "render with env.sim.engine=pybullet, or set MUJOCO_GL=egl or osmesa") from None
+        d = self._load(i)
+        cam = mujoco.MjvCamera()
+        cam.lookat[:], cam.distance, cam.azimuth, cam.elevation = d.xipos[self.trunk], distance, yaw, pitch
+        renderer.update_scene(d, camera=cam)
+        img = renderer.render()
+        renderer.close()
+        return img
+
     def mass_matrix(self, i: int = 0, full: bool = False) -> np.ndarray:
         """(12, 12) joint-space mass matrix of robot i at its current pose [kg·m²] (armature
         included), in robot joint order; full: (18, 18), the free base's 6 coordinates first."""

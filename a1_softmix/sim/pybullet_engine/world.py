@@ -226,6 +226,19 @@ class PyBulletWorld:
             rows[i, COL["contacts"]] = len(cps)
             rows[i, COL["nontoe"]] = nontoe
 
+    def camera_image(self, i: int, yaw: float, width: int, height: int, distance: float = 1.2,
+                     pitch: float = -20.0) -> np.ndarray:
+        """(height, width, 3) uint8 picture of robot i with PyBullet's CPU renderer."""
+        c = self.client
+        target, _ = pb.getBasePositionAndOrientation(self.bodies[i], physicsClientId=c)
+        view = pb.computeViewMatrixFromYawPitchRoll(cameraTargetPosition=list(target), distance=distance, yaw=yaw,
+                                                    pitch=pitch, roll=0.0, upAxisIndex=2, physicsClientId=c)
+        proj = pb.computeProjectionMatrixFOV(fov=60.0, aspect=width / height, nearVal=0.05, farVal=20.0,
+                                             physicsClientId=c)
+        _, _, rgba, _, _ = pb.getCameraImage(width, height, view, proj, renderer=pb.ER_TINY_RENDERER,
+                                             physicsClientId=c)
+        return np.asarray(rgba, dtype=np.uint8).reshape(height, width, 4)[:, :, :3]
+
     def mass_matrix(self, i: int = 0, full: bool = False) -> np.ndarray:
         """(12, 12) joint-space mass matrix of robot i at its current pose [kg·m²], in robot
         joint order, PyBullet's own (calculateMassMatrix); the geared rotors add their
