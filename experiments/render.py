@@ -19,8 +19,10 @@ import numpy as np
 import torch
 from hydra import compose, initialize_config_dir
 
+from a1_softmix.cli import die
 from a1_softmix.config import CONF_DIR, group_options, register_configs
 from a1_softmix.control.stack import ABLATIONS
+from a1_softmix.errors import ConfigError
 from experiments.rollout import one_robot_rollout, policy_dt
 
 WIDTH, HEIGHT = 320, 240
@@ -71,4 +73,7 @@ def main(argv: list[str] | None = None) -> None:
 
 
 if __name__ == "__main__":
-    main()
+    try:
+        main()
+    except ConfigError as e:
+        die(str(e))
