@@ -32,6 +32,7 @@ TERRAINS = ("flat", "uneven")
 LEGS = ("FR", "FL", "RR", "RL")
 RUN_DIR = re.compile(r"^(velocity|dash)_(flat|uneven)_(.+)$")
 SEED_DIR = re.compile(r"^seed(\d+)$")
+SEED_PART = re.compile(r"_seed\d+")  # eval_tag's eval-seed part
 SANITY_KEYS = tuple(BOUNDS)
 
 
@@ -183,7 +184,10 @@ def load_metrics(root: Path) -> pd.DataFrame:
             if m is None:
                 continue
             has, broken = sanity_of(m)
-            protocol = eval_protocol(m["ablation"], m.get("command")) if m.get("ablation") is not None else t.name
+            # the directory's tag (evaluate.eval_tag) without its eval seed: evaluations that
+            # differ only in eval seed (the MPC's seeds) are one protocol; another engine, robot
+            # count, episode length or policy file is another protocol (none_mujoco, ...)
+            protocol = SEED_PART.sub("", t.name)
             m = {(f"json_{k}" if k in ("task", "terrain", "controller") else k): v for k, v in m.items()}
             rows.append({"task": r.task, "terrain": r.terrain, "controller": r.controller,
                          "seed": r.seed, "tag": t.name, "protocol": protocol, "eval_path": t, **m,
