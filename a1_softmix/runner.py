@@ -12,7 +12,6 @@ from __future__ import annotations
 import contextlib
 import copy
 import os
-import signal
 import time
 from pathlib import Path
 
@@ -136,14 +135,3 @@ class Runner(OnPolicyRunner):
         """Flush the TensorBoard events (rsl-rl stops its writer only after the last iteration)."""
         if self.logger.writer is not None:
             self.logger.stop_logging_writer()
-
-
-def interrupt_once(signum, frame) -> None:
-    """Handler for SIGINT and SIGTERM: raise KeyboardInterrupt once, then ignore both.
-
-    ``timeout -s TERM`` signals the whole process group, and a user may press Ctrl-C twice;
-    a second signal must not cut short the checkpoint save or the workers' shutdown.
-    """
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
-    signal.signal(signal.SIGTERM, signal.SIG_IGN)
-    raise KeyboardInterrupt

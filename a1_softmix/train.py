@@ -29,7 +29,8 @@ from a1_softmix.envs.pool import WorkerError
 from a1_softmix.envs.vecenv import A1VecEnv
 from a1_softmix.errors import ConfigError, RunError
 from a1_softmix.physics_setup import training_setup
-from a1_softmix.runner import Runner, interrupt_once
+from a1_softmix.interrupts import interrupt_once
+from a1_softmix.runner import Runner
 from a1_softmix.training_log import TrainingCSV, WeightsCSV
 
 register_configs()

@@ -13,7 +13,8 @@ import torch
 from rsl_rl.runners import OnPolicyRunner
 
 from a1_softmix.checkpoints import checkpoints
-from a1_softmix.runner import Runner, interrupt_once
+from a1_softmix.interrupts import ignore_signal, interrupt_once
+from a1_softmix.runner import Runner
 
 
 class _Alg:
@@ -78,8 +79,8 @@ def test_the_first_signal_interrupts_and_later_ones_are_ignored():
         with pytest.raises(KeyboardInterrupt):
             os.kill(os.getpid(), signal.SIGTERM)
             time.sleep(0.01)
-        assert signal.getsignal(signal.SIGINT) == signal.SIG_IGN
-        assert signal.getsignal(signal.SIGTERM) == signal.SIG_IGN
+        assert signal.getsignal(signal.SIGINT) is ignore_signal
+        assert signal.getsignal(signal.SIGTERM) is ignore_signal
         os.kill(os.getpid(), signal.SIGTERM)  # while the checkpoint is written: nothing happens
         os.kill(os.getpid(), signal.SIGINT)
         time.sleep(0.01)
