@@ -158,8 +158,10 @@ NOW = {"train": "isaacgymenvs", "actuator": "a1_motor", "env.sim.dt": 0.0025, "e
 
 def test_an_old_checkpoint_counts_as_legged_gym_on_the_old_physics():
     from a1_softmix.errors import ConfigError
-    from a1_softmix.config import OLD_SETUP
+    from a1_softmix.physics_setup import LEGACY, LEGACY_RECIPE
     from a1_softmix.train import check_setup
+
+    OLD_SETUP = {"train": LEGACY_RECIPE, **LEGACY}  # noqa: N806 - the legacy record, pybullet engine included
 
     old = {"wall_s_total": 1.0, "commits": ["abc"]}
     check_setup(old, OLD_SETUP, "model_3.pt", "")
