@@ -229,3 +229,13 @@ def test_case10_a_dead_worker_ends_the_run_in_one_line_with_the_last_finished_it
     assert f"(pid {worker.pid})" in line and "saved model_" in line and "rerun the same command to resume" in line
     saved = _dir(tmp_path) / line.split("saved ")[1].split(" ")[0]
     assert checkpoints.read(saved)["iter"] >= 1
+
+
+def test_a_run_never_resumes_under_another_engine_and_records_without_one_mean_pybullet():
+    from a1_softmix.train import check_setup
+
+    now = {"train": "isaacgymenvs", "actuator": "a1_motor", "env.sim.dt": 0.0025, "env.sim.decimation": 8,
+           "env.sim.cone_friction": False}
+    check_setup({"setup": now}, {**now, "env.sim.engine": "pybullet"}, "model_3.pt", "")
+    with pytest.raises(ConfigError, match="env.sim.engine=mujoco: model_3.pt was trained with env.sim.engine=pybullet"):
+        check_setup({"setup": now}, {**now, "env.sim.engine": "mujoco"}, "model_3.pt", "")
