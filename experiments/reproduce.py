@@ -76,17 +76,7 @@ def stages(scale: str, out: Path) -> list[Stage]:
     def cost(at_paper: float, at_smoke: float) -> float:
         return at_paper if paper else at_smoke
 
-    return [
-        *[Stage(f"train the {c} baseline ({t}, {tr}, seed 1)",
-                ["-m", "a1_softmix.train", f"+task={t}", f"terrain={tr}", f"controller={c}", s], cost(1.0, 40))
-          for t, tr, c in BASELINES],
-        # a command-line terrain= replaces the sweep file's terrain axis (Hydra's basic sweeper)
-        Stage(f"train Table III flat policies (velocity x flat x proposed,hybrid x {n} seeds, one at a time)",
-              ["-m", "a1_softmix.train", "-m", "+experiment=table3", "terrain=flat", seeds, s], cost(2.0 * n, 14 + 50 * n)),
-        Stage(f"train Table III uneven policies (velocity x uneven x proposed,hybrid x {n} seeds, two at a time)",
-              [*train, "+experiment=table3", "terrain=uneven", seeds, s], cost(2.6 * n, 15 + 20 * n)),
-        Stage(f"train Table IV policies (dash x flat x proposed,hybrid x {n} seeds, two at a time)",
-              [*train, "+experiment=table4", seeds, s], cost(2.2 * n, 16 + 20 * n)),
+    evaluations = [
         Stage("evaluate Table III policies", [*evaluate, "+experiment=table3", seeds, s], cost(0.1 * n, 13 + 24 * n)),
         Stage("evaluate Table IV policies", [*evaluate, "+experiment=table4", seeds, s], cost(0.05 * n, 8 + 4 * n)),
         *[Stage(f"evaluate the {c} baseline ({t}, {tr})",
@@ -99,6 +89,23 @@ def stages(scale: str, out: Path) -> list[Stage]:
               [*evaluate, "+experiment=ablation", seeds, s], cost(0.1 * n, 8 + 14 * n)),
         Stage("evaluate the no-torque ablation (dash)",
               [*evaluate, "+task=dash", "controller=proposed", "ablation=no_torque", seeds, s], cost(0.05 * n, 8 + 4 * n)),
+    ]
+    return [
+        *[Stage(f"train the {c} baseline ({t}, {tr}, seed 1)",
+                ["-m", "a1_softmix.train", f"+task={t}", f"terrain={tr}", f"controller={c}", s], cost(1.0, 40))
+          for t, tr, c in BASELINES],
+        # a command-line terrain= replaces the sweep file's terrain axis (Hydra's basic sweeper)
+        Stage(f"train Table III flat policies (velocity x flat x proposed,hybrid x {n} seeds, one at a time)",
+              ["-m", "a1_softmix.train", "-m", "+experiment=table3", "terrain=flat", seeds, s], cost(2.0 * n, 14 + 50 * n)),
+        Stage(f"train Table III uneven policies (velocity x uneven x proposed,hybrid x {n} seeds, two at a time)",
+              [*train, "+experiment=table3", "terrain=uneven", seeds, s], cost(2.6 * n, 15 + 20 * n)),
+        Stage(f"train Table IV policies (dash x flat x proposed,hybrid x {n} seeds, two at a time)",
+              [*train, "+experiment=table4", seeds, s], cost(2.2 * n, 16 + 20 * n)),
+        *evaluations,
+        # the sim-to-sim check: every evaluation again in MuJoCo, on the same protocol, into
+        # eval/<tag>_mujoco beside the PyBullet one (docs/engines.md)
+        *[Stage(f"{e.name} in MuJoCo (sim-to-sim)", [*e.argv, "env.sim.engine=mujoco"], 0.5 * e.cost)
+          for e in evaluations],
         Stage("figures, tables, report",
               ["-m", "experiments.report", "--runs", str(runs), "--out", str(out), "--scale", scale,
                *(["--legacy", str(LEGACY)] if scale == "paper" and LEGACY.is_dir() else [])], cost(0.01, 18)),

@@ -268,6 +268,7 @@ def write_readme(out: Path, command: str, summaries, metrics, t3, t4, figures: d
     the table .md files (per seed, sanity, commits), claims.md, sanity.md, progress.md, runs.md.
     A pipeline check (``is_pipeline_check``) gets the banner instead of verdicts."""
     from . import summary as S
+    from .sim_to_sim import claims_engines_markdown, sim_to_sim_markdown
 
     check = is_pipeline_check(scale, summaries)
     fw = fw if fw is not None else pd.DataFrame()
@@ -295,6 +296,15 @@ def write_readme(out: Path, command: str, summaries, metrics, t3, t4, figures: d
               "Per seed, the tracking errors, sanity and commits: [table3.md](table3.md).", "",
               "## Table IV: dash on flat ground", "", S.table4_narrow(metrics, paper=not check),
               "Per seed, net speed, sanity and commits: [table4.md](table4.md).", ""]
+    s2s = sim_to_sim_markdown(metrics)
+    if s2s:
+        lines += ["## Sim-to-sim: the same policies in MuJoCo", "",
+                  "Every policy and the MPC evaluated again on the same protocol in MuJoCo (docs/engines.md),"
+                  " PyBullet → MuJoCo, means over the seeds evaluated in both; the fastest joint is PyBullet's"
+                  " clamped speed and the speed MuJoCo integrated before its clamp:", "", s2s]
+        if not check:
+            lines += ["Which verdicts hold in both engines (claims 3 and 4 rest on training weights and"
+                      " PyBullet traces, not recomputed):", "", claims_engines_markdown(claims, metrics)]
     if extra is not None and not extra.empty:
         lines += ["## Beyond the paper's tables", "", "Other controllers on the same protocol (no paper numbers to compare):", "",
                   extra_markdown(extra).split("\n\n", 1)[1].rstrip("\n") + "\n",

@@ -36,10 +36,26 @@ SEED_PART = re.compile(r"_seed\d+")  # eval_tag's eval-seed part
 SANITY_KEYS = tuple(BOUNDS)
 
 
+def _other_physics() -> re.Pattern:
+    """A run name's ending when it was trained on other physics than the tables'
+    (config.run_name: _<engine> and/or _<actuator>)."""
+    from a1_softmix.config import group_options
+    from a1_softmix.sim.world import ENGINES
+
+    parts = [e for e in ENGINES if e != "pybullet"] + [a for a in group_options("actuator") if a != "a1_motor"]
+    return re.compile("(" + "|".join(f"_{re.escape(p)}" for p in parts) + ")+$")
+
+
+OTHER_PHYSICS = _other_physics()
+
+
 def parse_run_name(name: str) -> tuple[str, str, str] | None:
-    """'velocity_flat_position_only' -> ('velocity', 'flat', 'position_only'); None if not a run."""
+    """'velocity_flat_position_only' -> ('velocity', 'flat', 'position_only'); None if not a run
+    of the tables, or a run trained on other physics ('dash_flat_proposed_mujoco_a1_dc_motor')."""
     m = RUN_DIR.match(name)
-    return (m.group(1), m.group(2), m.group(3)) if m else None
+    if not m or OTHER_PHYSICS.search(m.group(3)):
+        return None
+    return (m.group(1), m.group(2), m.group(3))
 
 
 def find_runs(root: Path) -> pd.DataFrame:

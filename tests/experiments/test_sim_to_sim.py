@@ -1,0 +1,75 @@
+"""The sim-to-sim report (experiments/report/sim_to_sim.py) and reproduce's MuJoCo stages, on
+hand-made evaluations: a MuJoCo evaluation is its own protocol, never averaged into
+PyBullet's, and the table sets the two engines side by side over the seeds both ran."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+
+from experiments import reproduce
+from experiments.report import load_metrics
+from experiments.report import sim_to_sim as S
+
+
+def _eval(root: Path, run: str, seed: int, tag: str, **kw) -> None:
+    d = root / run / f"seed{seed}" / "eval" / tag
+    d.mkdir(parents=True)
+    m = {"mean_return": 50.0, "fall_rate": 0.0, "real_speed_m_s": 1.0, "joint_speed_p99_rad_s": 21.0,
+         "joint_speed_unclamped_p99_rad_s": 21.0, "ablation": "none", "command": None, "eval_seed": 12345,
+         "commit": "abc", "sanity_violations": []}
+    m.update(kw)
+    (d / "metrics.json").write_text(json.dumps(m))
+
+
+def test_a_mujoco_evaluation_is_its_own_protocol_and_the_table_pairs_the_seeds_both_engines_ran(tmp_path):
+    run = "velocity_flat_proposed"
+    _eval(tmp_path, run, 1, "none", mean_return=50.0, fall_rate=0.0)
+    _eval(tmp_path, run, 2, "none", mean_return=60.0, fall_rate=0.1)
+    _eval(tmp_path, run, 1, "none_mujoco", mean_return=40.0, fall_rate=0.2, joint_speed_unclamped_p99_rad_s=30.0)
+    _eval(tmp_path, run, 1, "none_n4_ep2s", mean_return=1.0)  # a user's quick check: another protocol
+    m = load_metrics(tmp_path)
+    assert sorted(m.protocol) == ["none", "none", "none_mujoco", "none_n4_ep2s"]
+    rows = S.sim_to_sim_rows(m)
+    assert len(rows) == 1
+    r = rows[0]
+    # seed 1 only: the one evaluated in both engines
+    assert (r["seeds"], r["mean_return_pybullet"], r["mean_return_mujoco"]) == ([1], 50.0, 40.0)
+    assert r["return_ratio"] == pytest.approx(0.8)
+    assert (r["fall_rate_pybullet"], r["fall_rate_mujoco"]) == (0.0, 0.2)
+    assert (r["joint_pybullet"], r["joint_mujoco"]) == (21.0, 30.0)
+    md = S.sim_to_sim_markdown(m)
+    assert "| velocity/flat/proposed | 1 seed | 50.00 → 40.00 |" in md and "| 0.80 |" in md
+
+
+def test_the_mpcs_eval_seeds_are_its_seeds_in_both_engines(tmp_path):
+    for tag, seed, ret in (("none", 12345, 57.0), ("none_seed12346", 12346, 58.0),
+                           ("none_mujoco", 12345, 55.0), ("none_mujoco_seed12346", 12346, 53.0)):
+        _eval(tmp_path, "velocity_flat_mpc", 1, tag, eval_seed=seed, mean_return=ret)
+    r = S.sim_to_sim_rows(load_metrics(tmp_path))[0]
+    assert (r["seeds"], r["mean_return_pybullet"], r["mean_return_mujoco"]) == ([12345, 12346], 57.5, 54.0)
+
+
+def test_no_mujoco_evaluation_no_table():
+    import pandas as pd
+
+    assert S.sim_to_sim_markdown(pd.DataFrame()) == "" and S.claims_engines_markdown([], pd.DataFrame()) == ""
+
+
+def test_reproduce_evaluates_everything_again_in_mujoco_after_pybullet():
+    stages = reproduce.stages("paper", Path("results"))
+    pybullet = [s for s in stages if "a1_softmix.evaluate" in s.argv and "env.sim.engine=mujoco" not in s.argv]
+    mujoco = [s for s in stages if "env.sim.engine=mujoco" in s.argv]
+    assert len(mujoco) == len(pybullet) > 0
+    assert [s.argv[:-1] for s in mujoco] == [s.argv for s in pybullet]
+    assert stages.index(mujoco[0]) > stages.index(pybullet[-1])
+
+
+def test_a_run_trained_on_other_physics_stays_out_of_the_tables():
+    from experiments.report.runs import parse_run_name
+
+    assert parse_run_name("dash_flat_proposed_mujoco_a1_dc_motor") is None
+    assert parse_run_name("velocity_flat_hybrid_urdf") is None
+    assert parse_run_name("velocity_flat_position_only") == ("velocity", "flat", "position_only")
