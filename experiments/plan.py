@@ -25,6 +25,10 @@ MPC_EVAL_SEEDS = {"paper": (12345, 12346, 12347), "smoke": (12345, 12346)}
 # comparison on flat velocity and the dash mix without the torque path.
 BASELINES = (("velocity", "flat", "joint_pd"), ("dash", "flat", "position_only"))
 TABLE_SWEEPS = ("table3", "table4")
+# The A1's motors as physics (docs/engines.md): these cells trained again, seed 1, on MuJoCo
+# under actuator=a1_dc_motor, and evaluated in both engines (results/motor_physics.md).
+MOTOR_PHYSICS = ("env.sim.engine=mujoco", "actuator=a1_dc_motor")
+MOTOR_PHYSICS_CELLS = (("dash", "flat", "proposed"), ("dash", "flat", "hybrid"), ("velocity", "flat", "proposed"))
 
 
 def _default(cfg: dict, group: str) -> str | None:

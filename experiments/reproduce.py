@@ -26,9 +26,9 @@ from pathlib import Path
 
 import pandas as pd
 
-from a1_softmix.config import controller_trainable
+from a1_softmix.config import controller_trainable, run_name
 from a1_softmix.legacy_tensorboard import training_csv_from_tensorboard
-from experiments.plan import BASELINES, MPC_EVAL_SEEDS, SEEDS
+from experiments.plan import BASELINES, MOTOR_PHYSICS, MOTOR_PHYSICS_CELLS, MPC_EVAL_SEEDS, SEEDS
 from experiments.report.runs import parse_run_name
 from experiments.report.traces import COLUMNS as TRACE_COLUMNS
 
@@ -90,6 +90,16 @@ def stages(scale: str, out: Path) -> list[Stage]:
         Stage("evaluate the no-torque ablation (dash)",
               [*evaluate, "+task=dash", "controller=proposed", "ablation=no_torque", seeds, s], cost(0.05 * n, 8 + 4 * n)),
     ]
+    motor_physics = []  # train on MuJoCo under the motor physics, evaluate there and in PyBullet
+    for t, tr, c in MOTOR_PHYSICS_CELLS:
+        cell = [f"+task={t}", f"terrain={tr}", f"controller={c}", s]
+        policy = f"checkpoint=runs/{scale}/{run_name(t, tr, c, 'mujoco', 'a1_dc_motor')}/seed1/policy.pt"
+        motor_physics += [
+            Stage(f"train {t}/{tr}/{c} on MuJoCo with the A1's motor physics (seed 1)",
+                  ["-m", "a1_softmix.train", *cell, *MOTOR_PHYSICS], cost(0.7, 40)),
+            Stage(f"evaluate {t}/{tr}/{c} (motor physics) in MuJoCo", ["-m", "a1_softmix.evaluate", *cell, *MOTOR_PHYSICS], cost(0.02, 16)),
+            Stage(f"evaluate {t}/{tr}/{c} (motor physics) in PyBullet, on its rotor links", ["-m", "a1_softmix.evaluate", policy, "env.sim.engine=pybullet", s],
+                  cost(0.05, 16))]
     return [
         *[Stage(f"train the {c} baseline ({t}, {tr}, seed 1)",
                 ["-m", "a1_softmix.train", f"+task={t}", f"terrain={tr}", f"controller={c}", s], cost(1.0, 40))
@@ -106,6 +116,7 @@ def stages(scale: str, out: Path) -> list[Stage]:
         # eval/<tag>_mujoco beside the PyBullet one (docs/engines.md)
         *[Stage(f"{e.name} in MuJoCo (sim-to-sim)", [*e.argv, "env.sim.engine=mujoco"], 0.5 * e.cost)
           for e in evaluations],
+        *motor_physics,
         Stage("figures, tables, report",
               ["-m", "experiments.report", "--runs", str(runs), "--out", str(out), "--scale", scale,
                *(["--legacy", str(LEGACY)] if scale == "paper" and LEGACY.is_dir() else [])], cost(0.01, 18)),

@@ -262,7 +262,7 @@ def _sanity_line(metrics: pd.DataFrame) -> str:
 
 def write_readme(out: Path, command: str, summaries, metrics, t3, t4, figures: dict, claims,
                  extra: pd.DataFrame | None = None, progress_md: str | None = None, fw: pd.DataFrame | None = None,
-                 contact: dict | None = None, scale: str = "paper") -> str:
+                 contact: dict | None = None, scale: str = "paper", motor: str = "") -> str:
     """results/README.md on one page: the verdict and the claims table first, then Tables III
     and IV (one row per cell), the figures and the media; the detail sits in the files it links:
     the table .md files (per seed, sanity, commits), claims.md, sanity.md, progress.md, runs.md.
@@ -305,6 +305,9 @@ def write_readme(out: Path, command: str, summaries, metrics, t3, t4, figures: d
         if not check:
             lines += ["Which verdicts hold in both engines (claims 3 and 4 rest on training weights and"
                       " PyBullet traces, not recomputed):", "", claims_engines_markdown(claims, metrics)]
+    if motor:
+        lines += ["## The A1's motors as physics", "", motor,
+                  "What each cell is and how it was made: [motor_physics.md](motor_physics.md).", ""]
     if extra is not None and not extra.empty:
         lines += ["## Beyond the paper's tables", "", "Other controllers on the same protocol (no paper numbers to compare):", "",
                   extra_markdown(extra).split("\n\n", 1)[1].rstrip("\n") + "\n",

@@ -59,9 +59,9 @@ def test_no_mujoco_evaluation_no_table():
 
 
 def test_reproduce_evaluates_everything_again_in_mujoco_after_pybullet():
-    stages = reproduce.stages("paper", Path("results"))
+    stages = [s for s in reproduce.stages("paper", Path("results")) if "motor physics" not in s.name]
     pybullet = [s for s in stages if "a1_softmix.evaluate" in s.argv and "env.sim.engine=mujoco" not in s.argv]
-    mujoco = [s for s in stages if "env.sim.engine=mujoco" in s.argv]
+    mujoco = [s for s in stages if "a1_softmix.evaluate" in s.argv and "env.sim.engine=mujoco" in s.argv]
     assert len(mujoco) == len(pybullet) > 0
     assert [s.argv[:-1] for s in mujoco] == [s.argv for s in pybullet]
     assert stages.index(mujoco[0]) > stages.index(pybullet[-1])
@@ -73,3 +73,37 @@ def test_a_run_trained_on_other_physics_stays_out_of_the_tables():
     assert parse_run_name("dash_flat_proposed_mujoco_a1_dc_motor") is None
     assert parse_run_name("velocity_flat_hybrid_urdf") is None
     assert parse_run_name("velocity_flat_position_only") == ("velocity", "flat", "position_only")
+
+
+def test_the_motor_physics_table_sets_each_new_cell_beside_the_tables_one(tmp_path):
+    from experiments.report import motor_physics as M
+
+    _eval(tmp_path, "dash_flat_proposed", 1, "none", mean_return=200.0, real_speed_m_s=5.9,
+          sanity_violations=["real_speed_m_s"])
+    _eval(tmp_path, "dash_flat_hybrid", 1, "none", mean_return=100.0)
+    new = "dash_flat_proposed_mujoco_a1_dc_motor"
+    _eval(tmp_path, new, 1, "none", mean_return=150.0, real_speed_m_s=3.5, joint_speed_unclamped_p99_rad_s=22.0)
+    _eval(tmp_path, new, 1, "none_pybullet", mean_return=120.0, real_speed_m_s=3.0)
+    (tmp_path / new / "seed1" / "summary.json").write_text("{}")
+    stash = tmp_path / "in_progress" / "dash_flat_hybrid_mujoco_a1_dc_motor" / "seed1"
+    stash.mkdir(parents=True)
+    (stash / "model_650.pt").write_bytes(b"")
+    rows = {(r["cell"], r["where"]): r for r in M.motor_physics_rows(tmp_path, tmp_path / "in_progress")}
+    assert rows[("dash/flat/proposed", "MuJoCo, a1_dc_motor")]["real_speed_m_s"] == 3.5
+    assert rows[("dash/flat/proposed", "PyBullet, a1_dc_motor")]["mean_return"] == 120.0
+    assert rows[("dash/flat/proposed", "tables: PyBullet, a1_motor")]["sanity"] == "real_speed_m_s"
+    assert rows[("dash/flat/hybrid", "MuJoCo, a1_dc_motor")]["state"] == "training (iteration 650)"
+    assert M.dash_ratio(list(rows.values()), "tables: PyBullet, a1_motor") == 2.0
+    assert M.dash_ratio(list(rows.values()), "MuJoCo, a1_dc_motor") is None  # the hybrid is still training
+
+
+def test_reproduce_trains_the_motor_physics_cells_on_mujoco_and_evaluates_them_in_both_engines():
+    from experiments import plan
+
+    stages = [s for s in reproduce.stages("smoke", Path("x")) if "motor physics" in s.name]
+    assert len(stages) == 3 * len(plan.MOTOR_PHYSICS_CELLS)
+    train, in_mujoco, in_pybullet = stages[:3]
+    assert "a1_softmix.train" in train.argv and set(plan.MOTOR_PHYSICS) <= set(train.argv)
+    assert set(plan.MOTOR_PHYSICS) <= set(in_mujoco.argv)
+    assert "env.sim.engine=pybullet" in in_pybullet.argv
+    assert "checkpoint=runs/smoke/dash_flat_proposed_mujoco_a1_dc_motor/seed1/policy.pt" in in_pybullet.argv
