@@ -24,7 +24,7 @@ from omegaconf import OmegaConf
 
 from a1_softmix import cli, physics_setup, robot, rundir, sanity
 from a1_softmix.config import run_name, CONF_DIR, batch_spec, fixed_command, register_configs, validate
-from a1_softmix.control.stack import ControllerStack
+from a1_softmix.control.stack import stack_layout
 from a1_softmix.envs.pool import RobotPool
 from a1_softmix.envs.vecenv import count_nonfinite_actions
 from a1_softmix.errors import ConfigError
@@ -186,7 +186,7 @@ def run_protocol(cfg, policy, out_dir: Path) -> dict:
     spec.task = task
     spec.sanity = True
     n = spec.num_total
-    weight_names = list(ControllerStack(spec.controller, 1, spec.sim.dt, cfg.ablation).weights())
+    weight_names = list(stack_layout(spec.controller).weight_names)
     dt = spec.sim.dt * spec.sim.decimation
     T = int(round(task.episode_s / dt))
     pool = RobotPool(spec, min(cfg.eval.num_workers, n), cfg.env.worker_timeout_s)
@@ -243,8 +243,7 @@ def run_protocol(cfg, policy, out_dir: Path) -> dict:
     motors = Actuator(spec.actuator)
     metrics["actuator"] = motors.summary()
     metrics.update(sanity.summarize(R["sanity"], valid, dt, float(motors.peak_power.sum()), motors.velocity_limit))
-    stack = ControllerStack(spec.controller, 1, spec.sim.dt, cfg.ablation)
-    for j, name in enumerate(stack.metrics()):
+    for j, name in enumerate(stack_layout(spec.controller).metric_names):
         metrics[name] = float(ctrl[j])
     for j, name in enumerate(weight_names):
         metrics[f"mean_w_{name}"] = float(R["weights"][..., j][valid].mean())
@@ -277,7 +276,7 @@ def run_protocol(cfg, policy, out_dir: Path) -> dict:
 @cli.one_line_errors
 def main(cfg) -> dict:
     validate(cfg, num_envs=cfg.eval.num_envs)
-    stack = ControllerStack(cfg.controller, 1, cfg.env.sim.dt, cfg.ablation)
+    stack = stack_layout(cfg.controller)
     # a controller with nothing trained (the MPC) has its runs under the tables' engine
     policy, ckpt, trained_engine = None, None, physics_setup.LEGACY["env.sim.engine"]
     if stack.action_dim > 0:

@@ -24,7 +24,7 @@ from a1_softmix import cli, physics_setup, rundir
 from a1_softmix.checkpoints import CheckpointError, checkpoints, newest_readable
 from a1_softmix.checkpoints import read as read_checkpoint
 from a1_softmix.config import batch_spec, register_configs, validate
-from a1_softmix.control.stack import ControllerStack
+from a1_softmix.control.stack import stack_layout
 from a1_softmix.envs.pool import WorkerError
 from a1_softmix.envs.vecenv import A1VecEnv
 from a1_softmix.errors import ConfigError, RunError
@@ -141,7 +141,7 @@ def train(cfg, run_dir: Path, ckpt: Path | None) -> dict:
     signal.signal(signal.SIGINT, interrupt_once)  # SIGTERM too: saves and exits like Ctrl-C
     signal.signal(signal.SIGTERM, interrupt_once)
     spec = batch_spec(cfg, cfg.env.num_envs, cfg.seed, "none")
-    weight_names = list(ControllerStack(spec.controller, 1, spec.sim.dt).weights())
+    weight_names = list(stack_layout(spec.controller).weight_names)
     env = A1VecEnv(spec, cfg.env.num_workers, OmegaConf.to_container(cfg, resolve=True),
                    cfg.env.worker_timeout_s)
     env.weight_names = weight_names

@@ -8,7 +8,7 @@ from typing import Callable
 from omegaconf import OmegaConf
 
 from a1_softmix.config import batch_spec
-from a1_softmix.control.stack import ControllerStack
+from a1_softmix.control.stack import stack_layout
 from a1_softmix.envs.batch import RobotBatch, allocate
 from a1_softmix.observations import OBS_DIM
 from a1_softmix.policy import load_policy
@@ -25,7 +25,7 @@ def one_robot_rollout(cfg, checkpoint: str | None, seconds: float, seed: int,
     spec = batch_spec(cfg, 1, seed, cfg.ablation)
     if command is not None:  # one fixed command, as evaluate's eval.command does
         spec.task.commands = {k: [float(v), float(v)] for k, v in zip(("vx", "vy", "wz"), command)}
-    stack = ControllerStack(spec.controller, 1, spec.sim.dt, cfg.ablation)
+    stack = stack_layout(spec.controller)
     policy = None
     if stack.action_dim > 0:
         if not checkpoint:

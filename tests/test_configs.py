@@ -11,7 +11,7 @@ from hydra.errors import ConfigCompositionException
 from omegaconf.errors import ValidationError
 
 from a1_softmix.config import group_options, validate
-from a1_softmix.control.stack import ControllerStack
+from a1_softmix.control.stack import stack_layout
 from tests.conftest import make_cfg, run_module
 
 
@@ -41,7 +41,7 @@ def test_controller_members_come_only_from_their_yaml():
 
 
 def test_action_size_is_derived_from_the_controllers():
-    dims = {c: ControllerStack(make_cfg("+task=velocity", f"controller={c}").controller, 1, 0.005).action_dim
+    dims = {c: stack_layout(make_cfg("+task=velocity", f"controller={c}").controller).action_dim
             for c in ("proposed", "hybrid", "joint_pd", "position_only", "mpc")}
     assert dims == {"proposed": 38, "hybrid": 24, "joint_pd": 12, "position_only": 25, "mpc": 0}
 

@@ -12,7 +12,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from a1_softmix import observations, robot, sanity
-from a1_softmix.control.stack import ControllerStack
+from a1_softmix.control.stack import ControllerStack, stack_layout
 from a1_softmix.rotations import rotate_inverse, yaw_quat
 from a1_softmix.sim.actuator import Actuator, ActuatorConfig
 from a1_softmix.sim.state import RobotState
@@ -48,12 +48,12 @@ class BatchSpec:
 def buffer_spec(spec: BatchSpec) -> dict[str, tuple[tuple, np.dtype]]:
     """Name -> (shape, dtype) of each shared array, for all ``num_total`` robots."""
     n = spec.num_total
-    stack = ControllerStack(spec.controller, 1, spec.sim.dt, spec.ablation)
+    layout = stack_layout(spec.controller)
     task = Task(spec.task)
-    n_w = len(stack.weights())
-    n_m = max(1, len(stack.metrics()))
+    n_w = len(layout.weight_names)
+    n_m = max(1, len(layout.metric_names))
     return {
-        "action": ((n, stack.action_dim), np.float32),  # in: raw policy output
+        "action": ((n, layout.action_dim), np.float32),  # in: raw policy output
         "ep_len": ((n,), np.int32),  # in/out: policy steps since the episode started
         "obs": ((n, observations.OBS_DIM), np.float32),
         "reward": ((n,), np.float32),  # per-step reward × policy dt
