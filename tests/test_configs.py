@@ -84,7 +84,7 @@ def test_bench_writes_every_figure_it_promises(tmp_path):
     out = tmp_path / "bench.json"
     r = run_module("a1_softmix.bench", "bench.robots=4", "bench.steps=5", "bench.paper_envs=8",
                    "bench.paper_iterations=1", "bench.mpc_seconds=0.4", f"bench.out={out}",
-                   "bench.check_iterations=2", "bench.repeats=2", "env.num_envs=8", cwd=tmp_path, timeout=300)
+                   "bench.check_iterations=2", "bench.repeats=2", "env.num_envs=8", cwd=tmp_path, timeout=600)
     assert r.returncode == 0, r.stderr[-2000:]
     b = json.loads(out.read_text())
     for key in ("bare_substeps_per_s", "pool1_substeps_per_s", "pool2_substeps_per_s", "pool_over_bare",
@@ -94,7 +94,10 @@ def test_bench_writes_every_figure_it_promises(tmp_path):
                 "bare_physics_minutes_flat", "bare_train_like_flat_substeps_per_s", "bare_standing_substeps_per_s",
                 "moving_over_standing", "train_like_pool2_over_bare",
                 "check_flat_s_per_it", "check_uneven_s_per_it", "predicted_flat_s_per_it",
-                "check_flat_over_predicted", "check_uneven_over_predicted"):
+                "check_flat_over_predicted", "check_uneven_over_predicted",
+                # the second engine beside the first, in the same sitting
+                "train_like_flat_mujoco_substeps_per_s", "standing_mujoco_substeps_per_s",
+                "mujoco_over_pybullet_train_like", "mujoco_over_pybullet_standing", "check_flat_mujoco_s_per_it"):
         assert b[key] > 0, key
     assert set(b["ratio_spread"]) >= {"pool_over_bare", "scaling_2_over_1", "train_like_uneven_over_flat"}
     assert all(0.02 < b[k] < 50 for k in b["ratio_spread"])  # the arithmetic: the two tests below

@@ -35,8 +35,8 @@ def test_replayed_torques_and_resets_reproduce_the_batch_trajectory_exactly():
 def test_replay_with_one_torque_changed_is_not_identical():
     _, rec = _recording(num_envs=2, steps=5, amp=0.0)
     i = _first(rec, "tau")
-    k, kind, tau = rec.calls[i]
-    rec.calls[i] = (k, kind, tau + 1.0)
+    k, kind, (tau, damping) = rec.calls[i]
+    rec.calls[i] = (k, kind, (tau + 1.0, damping))
     assert replay.replay(rec)[1] > 1e-6
 
 

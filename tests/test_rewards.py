@@ -250,7 +250,8 @@ def test_a_batch_step_rewards_pybullets_body_frame_velocity_and_the_mean_squared
         sent = []
         world = batch.worlds[0][0]
         real_apply = world.apply_torques
-        world.apply_torques = lambda tau: (sent.append(np.array(tau, copy=True)), real_apply(tau))[1]
+        world.apply_torques = lambda tau, damping=None: (sent.append(np.array(tau, copy=True)),
+                                                         real_apply(tau, damping))[1]
         buf["action"][:] = np.random.default_rng(0).uniform(-0.3, 0.3, buf["action"].shape)
         cmd = buf["command"].copy()
         batch.step()

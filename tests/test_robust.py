@@ -153,7 +153,7 @@ def test_case5_metrics_json_is_strict_json_with_a_reason_for_each_null():
     (["train.algorithm.gamma=5"], "train.algorithm.gamma=5"),
     (["train.actor.hidden_dims=[]"], "train.actor.hidden_dims=[]: give one or more layer sizes"),
     (["train.max_iterations=99999999999999999999"], "train.max_iterations=99999999999999999999: must be <= 10000000"),
-    (["env.sim.engine=ode"], "env.sim.engine='ode': allowed: pybullet, mujoco"),
+    (["env.sim.engine=ode"], "env.sim.engine=ode: allowed values are pybullet, mujoco"),
     (["controller.members.ik.low=[0.1,0.2]"], "controller.members.ik.low: "),
 ])
 def test_case6_every_key_and_number_is_checked_in_one_line(args, message):
