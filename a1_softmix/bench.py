@@ -45,10 +45,9 @@ from pathlib import Path
 import numpy as np
 import psutil
 import torch
-from hydra import compose, initialize_config_dir
 
 from a1_softmix import cli, replay, robot
-from a1_softmix.config import CONF_DIR, batch_spec, register_configs, validate
+from a1_softmix.config import batch_spec, compose_config, validate
 from a1_softmix.envs.batch import buffer_spec, make_worlds
 from a1_softmix.envs.pool import RobotPool
 from a1_softmix.envs.vecenv import A1VecEnv
@@ -87,9 +86,7 @@ def predict_paper_run(m: dict, iterations: int) -> dict:
 
 
 def compose_cfg(*overrides: str):
-    register_configs()
-    with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
-        cfg = compose(config_name="config", overrides=["+task=velocity", *overrides])
+    cfg = compose_config(["+task=velocity", *overrides])
     validate(cfg)
     return cfg
 

@@ -190,21 +190,6 @@ def git_commit() -> str:
 __all__ = ["CONF_DIR", "ConfigError", "check_group_overrides", "die", "entry", "git_commit", "one_line_errors"]
 
 
-def write_with_setup(path: Path, out: dict, module: str, argv: list[str] | None, **setup) -> None:
-    """Write ``out`` as JSON to ``path`` with a "setup" record: the command that made it
-    (``python -m <module> <argv>``), the commit, the date and ``setup``'s extra keys."""
-    import json
-    import time
-
-    argv = argv if argv is not None else sys.argv[1:]
-    record = {"command": " ".join(["python -m", module, *argv]), "commit": git_commit(), **setup,
-              "date": time.strftime("%Y-%m-%d %H:%M")}
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_text(json.dumps({**out, "setup": record}, indent=1) + "\n")
-
-
-
 def write_result(res: dict, module: str, out: Path | None) -> dict:
     """Stamp ``res`` with the command that made it (``python -m module`` + this process's
     arguments, shell-quoted) and the commit; print it as JSON and also write it to ``out``."""

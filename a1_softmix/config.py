@@ -102,6 +102,16 @@ if not OmegaConf.has_resolver("a1.run_name"):
     OmegaConf.register_new_resolver("a1.run_name", run_name)
 
 
+def compose_config(overrides=(), config_name: str = "config"):
+    """The config ``python -m a1_softmix.<entry> <overrides>`` composes (conf/<config_name>.yaml),
+    outside a Hydra app: for the benchmark, the scripts and the tests."""
+    from hydra import compose, initialize_config_dir
+
+    register_configs()
+    with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
+        return compose(config_name=config_name, overrides=list(overrides))
+
+
 def register_configs() -> None:
     from a1_softmix.control.base import registered
 

@@ -15,12 +15,10 @@ import argparse
 from pathlib import Path
 
 import imageio
-import numpy as np
 import torch
-from hydra import compose, initialize_config_dir
 
 from a1_softmix.cli import die
-from a1_softmix.config import CONF_DIR, group_options, register_configs
+from a1_softmix.config import compose_config, group_options
 from a1_softmix.control.stack import ABLATIONS
 from a1_softmix.errors import ConfigError
 from experiments.rollout import one_robot_rollout, policy_dt
@@ -29,11 +27,8 @@ WIDTH, HEIGHT = 320, 240
 
 
 def make_cfg(task: str, terrain: str, controller: str, overrides: list[str] = ()):
-    register_configs()
-    with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
-        return compose(config_name="config",
-                       overrides=[f"+task={task}", f"terrain={terrain}", f"controller={controller}",
-                                  "env.sim.visual_shapes=true", *overrides])
+    return compose_config([f"+task={task}", f"terrain={terrain}", f"controller={controller}",
+                           "env.sim.visual_shapes=true", *overrides])
 
 
 def render(cfg, checkpoint: str | None, out: Path, seconds: float, seed: int = 0,

@@ -7,7 +7,7 @@ from typing import Callable
 
 from omegaconf import OmegaConf
 
-from a1_softmix.config import batch_spec
+from a1_softmix.config import batch_spec, fixed_command
 from a1_softmix.control.stack import stack_layout
 from a1_softmix.envs.batch import RobotBatch, allocate
 from a1_softmix.observations import OBS_DIM
@@ -24,7 +24,7 @@ def one_robot_rollout(cfg, checkpoint: str | None, seconds: float, seed: int,
     """
     spec = batch_spec(cfg, 1, seed, cfg.ablation)
     if command is not None:  # one fixed command, as evaluate's eval.command does
-        spec.task.commands = {k: [float(v), float(v)] for k, v in zip(("vx", "vy", "wz"), command)}
+        spec.task.commands = fixed_command(command)
     stack = stack_layout(spec.controller)
     policy = None
     if stack.action_dim > 0:

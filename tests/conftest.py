@@ -8,9 +8,9 @@ import sys
 from pathlib import Path
 
 import pytest
-from hydra import compose, initialize_config_dir
 
-from a1_softmix.config import CONF_DIR, batch_spec, register_configs
+
+from a1_softmix.config import batch_spec, compose_config, register_configs
 
 os.environ.setdefault("OMP_NUM_THREADS", "1")
 ROOT = Path(__file__).resolve().parent.parent
@@ -31,8 +31,7 @@ def standing_policy(tmp_path) -> Path:
 
 
 def make_cfg(*overrides: str, config_name: str = "config"):
-    with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
-        return compose(config_name=config_name, overrides=list(overrides))
+    return compose_config(overrides, config_name)
 
 
 def make_spec(*overrides: str, num_envs: int = 4, seed: int = 0):

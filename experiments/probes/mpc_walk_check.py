@@ -19,19 +19,16 @@ import argparse
 import time
 
 import numpy as np
-from hydra import compose, initialize_config_dir
 from omegaconf import OmegaConf
 
-from pathlib import Path
 
-from a1_softmix.config import batch_spec, register_configs
+from a1_softmix.config import batch_spec, compose_config, fixed_command
 from a1_softmix.control.mpc.controller import MPCController, matrix_to_rpy, quat_to_matrix
 from a1_softmix.envs.batch import RobotBatch, allocate
 from a1_softmix.rotations import rotate_inverse
 from a1_softmix.sim import terrain as terrain_mod
 from a1_softmix.sim.world import spacing_extent
 
-CONF = Path(__file__).resolve().parents[1] / "conf"
 
 
 _SURFACE: dict = {}
@@ -59,16 +56,14 @@ def ground_height(cfg, spec, xy: np.ndarray) -> np.ndarray:
 
 
 def run(args) -> None:
-    register_configs()
     overrides = ["+task=velocity", "controller=mpc", f"terrain={args.terrain}"]
     overrides += [f"controller.members.mpc.{kv}" for kv in args.set]
-    with initialize_config_dir(str(CONF), version_base="1.3"):
-        cfg = compose("evaluate", overrides=overrides)
+    cfg = compose_config(overrides, "evaluate")
     spec = batch_spec(cfg, args.n, args.seed)
     task = OmegaConf.to_object(cfg.task)
     task.episode_s = args.seconds
     if args.command:
-        task.commands = {k: [v, v] for k, v in zip(("vx", "vy", "wz"), args.command)}
+        task.commands = fixed_command(args.command)
     spec.task = task
     buf = allocate(spec)
     batch = RobotBatch(spec, 0, args.n, buf)

@@ -5,6 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
+from a1_softmix.metrics import flight_steps
+
 from .runs import LEGS
 
 # The trace columns the report reads (claim 4, figs. 5-6): what results/ keeps of a trace.
@@ -29,14 +31,7 @@ def air_times_from_traces(tr: pd.DataFrame) -> pd.DataFrame:
             col = f"contact_{leg}"
             if col not in g:
                 continue
-            run, seen = 0, False
-            for x in g[col].to_numpy() > 0:
-                if x:
-                    if run and seen:
-                        rows.append((robot, leg, run * dt))
-                    run, seen = 0, True
-                else:
-                    run += 1
+            rows += [(robot, leg, n * dt) for n in flight_steps(g[col].to_numpy() > 0)]
     return pd.DataFrame(rows, columns=["robot", "leg", "air_s"])
 
 
