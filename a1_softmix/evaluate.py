@@ -108,6 +108,8 @@ def overrides_from_checkpoint(argv: list[str]) -> list[str]:
                           f"add +task=velocity or +task=dash")
     extra = [f"+task={saved.task.name}"]
     extra += [f"{g}={saved[g].name}" for g in ("terrain", "controller") if g not in given]
+    if "seed" not in given and saved.get("seed") is not None:  # the run's own seed<N> directory
+        extra.append(f"seed={saved.seed}")
     return [*argv, *extra]
 
 

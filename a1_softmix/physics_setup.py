@@ -27,6 +27,13 @@ LEGACY = {
     "env.sim.decimation": 4,
     "env.sim.cone_friction": True,
     "env.sim.engine": "pybullet",
+    # the motor-physics options and MuJoCo's contact settings (none existed before them)
+    "actuator.braking": False,
+    "actuator.curve_speed": "start",
+    "actuator.joint_speed_clamp": None,
+    "env.sim.mujoco.cone": "elliptic",
+    "env.sim.mujoco.impratio": 1.0,
+    "env.sim.mujoco.solref_timeconst": 0.005,
 }
 PHYSICS_KEYS = tuple(LEGACY)
 LEGACY_RECIPE = "legged_gym"
@@ -34,9 +41,13 @@ LEGACY_RECIPE = "legged_gym"
 EVAL_MAY_CHANGE = ("env.sim.engine",)
 # Keys every record is read as having when it does not name them: a record that names its
 # actuator but not the step predates only the step's key, and is not checked for it.
-ALWAYS_DEFAULTED = ("actuator.armature", "env.sim.engine")
+ALWAYS_DEFAULTED = ("actuator.armature", "env.sim.engine", "actuator.braking", "actuator.curve_speed",
+                    "actuator.joint_speed_clamp", "env.sim.mujoco.cone", "env.sim.mujoco.impratio",
+                    "env.sim.mujoco.solref_timeconst")
 _TYPES = {"actuator": str, "actuator.armature": float, "env.sim.dt": float, "env.sim.decimation": int,
-          "env.sim.cone_friction": bool, "env.sim.engine": str}
+          "env.sim.cone_friction": bool, "env.sim.engine": str, "actuator.braking": bool,
+          "actuator.curve_speed": str, "actuator.joint_speed_clamp": float, "env.sim.mujoco.cone": str,
+          "env.sim.mujoco.impratio": float, "env.sim.mujoco.solref_timeconst": float}
 
 
 def _cast(key: str, value):

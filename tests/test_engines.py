@@ -123,11 +123,14 @@ def _zero_gravity(w) -> None:
 
 
 @pytest.mark.parametrize("engine", ENGINES)
-def test_rotor_inertia_shows_in_a_joints_acceleration_under_a_known_torque(engine):
-    """At rest in zero gravity, one step of torque τ on a calf: Δω = dt (M⁻¹ τ)_calf, M the
-    plain URDF's full mass matrix with the armature on the leg diagonal (I_link + I_rotor)."""
-    calf, tau = 2, np.zeros((1, 12))
-    tau[0, calf] = 5.0
+@pytest.mark.parametrize("joint, torque", [(2, 5.0), (0, 30.0)])
+def test_rotor_inertia_shows_in_a_joints_acceleration_under_a_known_torque(engine, joint, torque):
+    """At rest in zero gravity, one step of torque τ on a calf (or 30 N·m on a hip, above the
+    URDF's 20 N·m effort, which no engine may cap: the actuator model is the one limit):
+    Δω = dt (M⁻¹ τ)_joint, M the plain URDF's full mass matrix with the armature on the leg
+    diagonal (I_link + I_rotor)."""
+    calf, tau = joint, np.zeros((1, 12))
+    tau[0, calf] = torque
     plain = _world(engine)
     _place(plain, 1.0)
     m_plain = plain.mass_matrix(0, full=True)
@@ -182,3 +185,29 @@ def test_an_unknown_engine_fails_in_one_line_naming_the_allowed_ones():
 
     with pytest.raises(ConfigError, match=r"^env\.sim\.engine=bullet: allowed values are pybullet, mujoco$"):
         _world("bullet")
+
+
+@pytest.mark.parametrize("engine", ENGINES)
+def test_a_joint_held_at_the_speed_clamp_moves_at_the_clamped_speed(engine):
+    """actuator=urdf: 55 N·m hard caps and PyBullet's clamp at 28.6 rad/s. A calf driven at
+    full torque in zero gravity reaches the clamp within a few steps; from then on it turns
+    28.6 rad/s × dt per step (Bullet clamps before it integrates the positions, and MuJoCo's
+    emulation must do the same)."""
+    act = ActuatorConfig(name="urdf", effort_limit=[20.0, 55.0, 55.0], velocity_limit=[52.4, 28.6, 28.6],
+                         saturation_effort=None)
+    w = _world(engine, actuator=act)
+    _zero_gravity(w)
+    q0 = robot.DEFAULT_JOINT_POS.copy()
+    q0[2] = -2.69  # the calf at its lower limit
+    _place(w, 1.0, q0)
+    tau = np.zeros((1, 12))
+    tau[0, 2] = 55.0
+    q, dq, angles = np.zeros((1, 12)), np.zeros((1, 12)), []
+    for _ in range(14):
+        w.apply_torques(tau)
+        w.step()
+        w.read_joints(q, dq)
+        angles.append(q[0, 2])
+    w.close()
+    assert dq[0, 2] == pytest.approx(28.6, rel=1e-6)
+    np.testing.assert_allclose(np.diff(angles[-4:]) / DT, 28.6, rtol=1e-3)

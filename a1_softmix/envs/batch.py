@@ -175,13 +175,20 @@ class RobotBatch:
             if self.stack.needs_base_state:
                 self._read_base()
             torque, damping = self.actuator.drive(self.stack.torque(st), st.dq)
+            dq_start = st.dq.copy() if damping is not None else None
             for w, sl in self.worlds:
                 w.apply_torques(torque[sl], None if damping is None else damping[sl])
                 w.step()
                 w.read_joints(st.q[sl], st.dq[sl])
                 if rec is not None:
                     w.read_unclamped_speed(self._unclamped[sl])
-            tau = self.actuator.applied(torque, damping, st.dq)
+            felt = st.dq
+            if damping is not None:  # the speed each engine took the damping at
+                felt = st.dq.copy()
+                for w, sl in self.worlds:
+                    if w.damping_speed == "start":
+                        felt[sl] = dq_start[sl]
+            tau = self.actuator.applied(torque, damping, felt)
             self.tau_sq += np.einsum("ij,ij->i", tau, tau)
             if rec is not None:
                 rec.substep(tau, st.dq, self._unclamped)

@@ -129,17 +129,20 @@ class Actuator:
         sat, vmax, lim = self.saturation, self.velocity_limit, self.effort_limit
         lo, hi = self._bounds(dq)
         b = sat / vmax  # back-EMF damping [N·m·s/rad]
-        # on the sloped part of a bound (not on the effort cap), the bound is ±τ_sat - b ω
-        up = (tau >= hi) & (hi < lim)
-        down = (tau <= lo) & (lo > -lim)
+        # on the sloped part of a bound (not on the effort cap, nor on its floor: 0 without
+        # braking, -τ_lim past twice the no-load speed with it), the bound is ±τ_sat - b ω
+        floor = -lim if self.braking else 0.0
+        up = (tau >= hi) & (hi < lim) & (hi > floor)
+        down = (tau <= lo) & (lo > -lim) & (lo < -floor)
         torque = np.where(up, sat, np.where(down, -sat, np.clip(tau, lo, hi)))
         damping = np.where(up | down, b, 0.0)
         return torque, damping
 
-    def applied(self, torque: np.ndarray, damping: np.ndarray | None, dq_end: np.ndarray) -> np.ndarray:
+    def applied(self, torque: np.ndarray, damping: np.ndarray | None, dq: np.ndarray) -> np.ndarray:
         """(n, 12) [N·m] the torque the joints felt over the substep, given ``drive``'s output
-        and the speeds dq_end (n, 12) the substep ended with."""
-        return torque if damping is None else torque - damping * dq_end
+        and the speeds dq (n, 12) the engine took the damping at (World.damping_speed: the
+        substep's end where it integrates damping implicitly, its start where explicitly)."""
+        return torque if damping is None else torque - damping * dq
 
     def power_envelope(self, dq: np.ndarray) -> np.ndarray:
         """(n, 12) [W] the most positive mechanical power each motor can give at speed dq:

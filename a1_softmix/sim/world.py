@@ -58,6 +58,7 @@ class World(Protocol):
 
     engine: str
     n: int
+    damping_speed: str  # "end": damping integrated implicitly over a step; "start": explicitly
     spawn: np.ndarray  # (n, 2) spawn point of each robot [m]
 
     def reset_robots(self, idx, base_pos, base_quat, q, base_lin_vel=None, base_ang_vel=None) -> None:

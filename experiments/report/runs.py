@@ -3,9 +3,10 @@
     <runs>/<task>_<terrain>_<controller>/seed<N>/summary.json, weights.csv   (training)
     <runs>/<task>_<terrain>_<controller>/seed<N>/eval/<tag>/metrics.json, traces.csv   (evaluation)
 
-``<tag>`` is evaluate.py's ``<ablation>[_cmd<vx>_<vy>_<wz>][_seed<eval seed>]``. The evaluation's protocol is
-read from metrics.json itself (its ablation and command, named the way evaluate.py names the
-directory), so an evaluation written under another directory name still lands in its cell.
+``<tag>`` is evaluate.eval_tag's ``<ablation>[_<engine>][_cmd<vx>_<vy>_<wz>][_seed<eval seed>][_n<robots>]
+[_ep<s>s][_<policy file>]``. An evaluation's protocol is its tag without the eval seed: ``none``,
+``no_torque``, ``none_mujoco`` (the sim-to-sim check), ``none_n8_ep5s`` (a quick look), ...;
+the tables read ``none`` and ``no_torque``.
 
 Seeds. A trained policy's seed is its training seed (the ``seed<N>`` directory); several
 evaluations of one training seed under one protocol (e.g. two eval seeds) are averaged into
@@ -90,15 +91,6 @@ def _read_csv(path: Path) -> pd.DataFrame | None:
     except (pd.errors.EmptyDataError, pd.errors.ParserError):
         return None
     return None if df.empty else df
-
-
-def eval_protocol(ablation, command) -> str:
-    """evaluate.py's directory tag for an ablation and a fixed command: 'none', 'none_cmd1.6_0_0'."""
-    tag = str(ablation)
-    if command is not None and str(command) not in ("None", "null"):
-        vals = list(command) if not isinstance(command, str) else command.strip("[]").split(",")
-        tag += "_cmd" + "_".join(f"{float(v):g}" for v in vals)
-    return tag
 
 
 def sanity_of(m: dict) -> tuple[bool, list[str]]:

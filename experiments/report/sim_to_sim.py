@@ -67,7 +67,8 @@ def sim_to_sim_rows(metrics: pd.DataFrame) -> list[dict]:
             row[f"{key}_pybullet"], row[f"{key}_mujoco"] = _mean(pb[common]), _mean(mu[common])
         pb_joint = seed_values(metrics, task, terrain, controller, "joint_speed_p99_rad_s", protocol)
         mu_joint = seed_values(mj, task, terrain, controller, "joint_speed_unclamped_p99_rad_s", protocol)
-        row["joint_pybullet"], row["joint_mujoco"] = _mean(pb_joint[seeds]), _mean(mu_joint.reindex(seeds).dropna())
+        row["joint_pybullet"] = _mean(pb_joint.reindex(seeds).dropna())
+        row["joint_mujoco"] = _mean(mu_joint.reindex(seeds).dropna())
         row["seeds"] = list(map(int, seeds))
         pb_r, mu_r = row["mean_return_pybullet"], row["mean_return_mujoco"]
         row["return_ratio"] = mu_r / pb_r if pb_r and np.isfinite(pb_r) else float("nan")

@@ -64,6 +64,9 @@ def build_model(sim, terrain: terrain_mod.TerrainConfig, half_extent: float, arm
     opt.solver = mujoco.mjtSolver.mjSOL_NEWTON
     opt.iterations = int(mj.iterations)
     opt.gravity = [0.0, 0.0, -robot.GRAVITY]
+    # no silent reset of a robot whose state blows up: the NaN reaches the batch's finite check
+    opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_AUTORESET
+    spec.visual.global_.fovy = 60.0  # PyBullet's camera (World.camera_image)
     mu = float(terrain.friction) * PYBULLET_LINK_FRICTION
     solref = [float(mj.solref_timeconst), 1.0]
     for g in spec.geoms:
@@ -72,7 +75,11 @@ def build_model(sim, terrain: terrain_mod.TerrainConfig, half_extent: float, arm
         g.friction = [mu, 0.0, 0.0]
         g.solref = solref
     for name in robot.JOINT_NAMES:
-        spec.joint(name).armature = float(armature)
+        j = spec.joint(name)
+        j.armature = float(armature)
+        # MuJoCo's URDF parser turns <limit effort> into a cap on the joint's actuator force
+        # (20 N·m at the hips); the actuator model (sim/actuator.py) is the one limit, as in PyBullet
+        j.actfrclimited = mujoco.mjtLimited.mjLIMITED_FALSE
     # Two actuators per leg joint, driven through ctrl: a torque motor (ctrl 0..11 = the torque
     # [N·m]) and a damper whose force is -ctrl · ω (ctrl 12..23 = the damping [N·m·s/rad]),
     # a velocity-affine gain that implicitfast integrates implicitly: a motor's back-EMF.

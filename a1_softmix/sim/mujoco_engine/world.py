@@ -30,6 +30,7 @@ class MujocoWorld:
     """Robots ``global_ids`` of ``num_total``: the World protocol (sim/world.py) on MuJoCo."""
 
     engine = "mujoco"
+    damping_speed = "end"  # the back-EMF actuator, integrated implicitly (implicitfast)
 
     def __init__(self, global_ids, num_total, sim, terrain, actuator, spawn, half_extent):
         self.n = n = len(global_ids)
@@ -45,6 +46,10 @@ class MujocoWorld:
         self.nstate = mujoco.mj_stateSize(m, STATE)
         self._qpos0, self._qvel0 = 1, 1 + m.nq  # columns of qpos and qvel in a state row (after time)
         self.state = np.zeros((n, self.nstate))  # the truth: one row per robot
+        d0 = mujoco.MjData(m)
+        for i in range(n):  # the model's default pose at each spawn point until reset_robots
+            d0.qpos[0:2] = spawn[i]
+            mujoco.mj_getState(m, d0, self.state[i], STATE)
         self.ctrl = np.zeros((n, 1, m.nu))
         self._out = np.zeros((n, 1, self.nstate))
         self._sensor = np.zeros((n, 1, m.nsensordata))
@@ -113,8 +118,10 @@ class MujocoWorld:
         self.state[:] = self._out[:, 0]
         v = self.state[:, self._qvel0 + self.dadr]
         self._unclamped = np.abs(v).max(axis=1)
-        if self.clamp is not None:  # PyBullet's maxJointVelocity, after the step
-            self.state[:, self._qvel0 + self.dadr] = np.clip(v, -self.clamp, self.clamp)
+        if self.clamp is not None:  # PyBullet's maxJointVelocity: Bullet clamps the speed
+            held = np.clip(v, -self.clamp, self.clamp)  # before it integrates the positions,
+            self.state[:, self._qvel0 + self.dadr] = held  # so the step moves at the held speed
+            self.state[:, self._qpos0 + self.qadr] -= self.model.opt.timestep * (v - held)
 
     # --- reading -------------------------------------------------------------------
     def read_unclamped_speed(self, out: np.ndarray) -> None:
@@ -208,7 +215,8 @@ class MujocoWorld:
                               "render with env.sim.engine=pybullet, or set MUJOCO_GL=egl or osmesa") from None
         d = self._load(i)
         cam = mujoco.MjvCamera()
-        cam.lookat[:], cam.distance, cam.azimuth, cam.elevation = d.xipos[self.trunk], distance, yaw, pitch
+        # PyBullet's yaw 0 looks along +y, MuJoCo's azimuth 0 along +x
+        cam.lookat[:], cam.distance, cam.azimuth, cam.elevation = d.xipos[self.trunk], distance, yaw + 90.0, pitch
         renderer.update_scene(d, camera=cam)
         img = renderer.render()
         renderer.close()

@@ -22,6 +22,7 @@ class PyBulletWorld:
     """
 
     engine = "pybullet"
+    damping_speed = "start"  # Bullet has no implicit joint damping (apply_torques)
 
     def __init__(self, global_ids, num_total, sim, terrain, actuator, spawn, half_extent):
         """actuator (sim/actuator.py): its ``joint_speed_clamp`` [rad/s] becomes PyBullet's
@@ -83,6 +84,8 @@ class PyBulletWorld:
             names[info[1].decode()] = j
             names[info[12].decode()] = j  # child link name -> link index
         self.joint_ids = [names[n] for n in robot.JOINT_NAMES]
+        self.rotor_ids = [names[f"{rotors.rotor_name(n)}_joint"] for n in robot.JOINT_NAMES
+                          if f"{rotors.rotor_name(n)}_joint" in names]
         self.toe_ids = [names[n] for n in robot.TOE_LINK_NAMES]
         self._toe_slot = {link: i for i, link in enumerate(self.toe_ids)}
 
@@ -103,6 +106,8 @@ class PyBulletWorld:
                 targetVelocities=[[0.0]] * 12,
                 physicsClientId=c,
             )
+            for r in self.rotor_ids:  # a rotor keeps GEAR x its joint's old speed otherwise
+                pb.resetJointState(b, r, 0.0, 0.0, physicsClientId=c)
 
     def apply_torques(self, tau: np.ndarray, damping: np.ndarray | None = None) -> None:
         """tau: (n, 12) [N·m], already clipped to the limits; damping (n, 12) [N·m·s/rad]:
