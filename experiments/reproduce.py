@@ -159,10 +159,14 @@ def collect(runs: Path, out: Path) -> None:
 
 
 def render_all(runs: Path, out: Path, seconds: float) -> None:
-    """One GIF per seed-1 policy and per evaluated MPC cell; skips GIFs newer than their policy."""
+    """One GIF per seed-1 policy of the tables and per evaluated MPC cell; skips GIFs newer than
+    their policy. Runs trained on other physics (the motor-physics cells) get none: they are
+    the report's motor_physics table, not its media."""
     jobs = []
     for run in sorted(runs.glob("*_*_*/seed1")):
-        task, terrain, controller = run.parent.name.split("_", 2)
+        if parse_run_name(run.parent.name) is None:
+            continue
+        task, terrain, controller = parse_run_name(run.parent.name)
         policy = run / "policy.pt"
         if policy.exists():
             jobs.append((run.parent.name, ["--checkpoint", str(policy)], policy.stat().st_mtime))

@@ -107,3 +107,13 @@ def test_reproduce_trains_the_motor_physics_cells_on_mujoco_and_evaluates_them_i
     assert set(plan.MOTOR_PHYSICS) <= set(in_mujoco.argv)
     assert "env.sim.engine=pybullet" in in_pybullet.argv
     assert "checkpoint=runs/smoke/dash_flat_proposed_mujoco_a1_dc_motor/seed1/policy.pt" in in_pybullet.argv
+
+
+def test_the_gif_stage_renders_the_tables_runs_and_leaves_the_motor_physics_runs_out(tmp_path, monkeypatch):
+    calls = []
+    monkeypatch.setattr(reproduce.subprocess, "run", lambda argv, **kw: calls.append(argv))
+    for name in ("dash_flat_proposed", "dash_flat_proposed_mujoco_a1_dc_motor"):
+        (tmp_path / name / "seed1").mkdir(parents=True)
+        (tmp_path / name / "seed1" / "policy.pt").write_bytes(b"")
+    reproduce.render_all(tmp_path, tmp_path / "gifs", 0.4)
+    assert [c[c.index("--controller") + 1] for c in calls] == ["proposed"]
