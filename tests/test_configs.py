@@ -179,7 +179,9 @@ def test_a_checkpoint_is_evaluated_on_the_physics_it_was_trained_on(tmp_path):
 
     assert physics_setup.of_config(OmegaConf.load(old / "config.yaml")) == {  # the physics main() replays it on
         "actuator": "ideal", "actuator.armature": 0.0, "env.sim.dt": 0.005, "env.sim.decimation": 4,
-        "env.sim.cone_friction": True, "env.sim.engine": "pybullet"}
+        "env.sim.cone_friction": True, "env.sim.engine": "pybullet", "actuator.braking": False,
+        "actuator.curve_speed": "start", "actuator.joint_speed_clamp": None, "env.sim.mujoco.cone": "elliptic",
+        "env.sim.mujoco.impratio": 1.0, "env.sim.mujoco.solref_timeconst": 0.005}
     new = tmp_path / "new"
     new.mkdir()
     (new / "config.yaml").write_text("task: {name: velocity}\nterrain: {name: uneven}\ncontroller: {name: hybrid}\n"
