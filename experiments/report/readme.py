@@ -301,12 +301,21 @@ def write_readme(out: Path, command: str, summaries, metrics, t3, t4, figures: d
         lines += ["## Sim-to-sim: the same policies in MuJoCo", "",
                   "Every policy and the MPC evaluated again on the same protocol in MuJoCo (docs/engines.md),"
                   " PyBullet → MuJoCo, means over the seeds evaluated in both; the fastest joint is PyBullet's"
-                  " clamped speed and the speed MuJoCo integrated before its clamp:", "", s2s]
+                  " clamped speed and the speed MuJoCo integrated before its clamp:", "", s2s,
+                  "Made by make reproduce's MuJoCo stages: each evaluation command of Tables III-IV, the"
+                  " ablations, the baselines and the MPC with `env.sim.engine=mujoco` (for example"
+                  " `python -m a1_softmix.evaluate -m +experiment=table3 seed=1,2,3 env.sim.engine=mujoco`),"
+                  f" at scale {', '.join(scales) or 'n/a'} (the protocol's robots, episode and eval seeds);"
+                  " each evaluation's folder (eval/<tag>_mujoco) and commit: [runs.md](runs.md).", ""]
         if not check:
             lines += ["Which verdicts hold in both engines (claims 3 and 4 rest on training weights and"
                       " PyBullet traces, not recomputed):", "", claims_engines_markdown(claims, metrics)]
     if motor:
         lines += ["## The A1's motors as physics", "", motor,
+                  "Trained and evaluated by make reproduce's motor-physics stages (experiments/plan.py"
+                  " MOTOR_PHYSICS: `python -m a1_softmix.train +task=<task> terrain=flat controller=<c>"
+                  " env.sim.engine=mujoco actuator=a1_dc_motor`, seed 1, paper scale); a run still training"
+                  " shows its stashed iteration (in_progress/<run>/seed1/RESUME.md names its commits).",
                   "What each cell is and how it was made: [motor_physics.md](motor_physics.md).", ""]
     if extra is not None and not extra.empty:
         lines += ["## Beyond the paper's tables", "", "Other controllers on the same protocol (no paper numbers to compare):", "",
