@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import atexit
 import signal
 
 
@@ -15,8 +16,20 @@ def interrupt_once(signum, frame) -> None:
     """
     signal.signal(signal.SIGINT, ignore_signal)
     signal.signal(signal.SIGTERM, ignore_signal)
+    atexit.register(ignore_at_exit)
     raise KeyboardInterrupt
 
 
 def ignore_signal(signum, frame) -> None:
     """The handler after the first interrupt: nothing."""
+
+
+def ignore_at_exit() -> None:
+    """At exit, after an interrupt: hand both signals to the kernel as ignored.
+
+    Interpreter shutdown resets every signal with a Python handler to its default action, so a
+    second signal that arrives after a quick save, while the process exits, would kill it with
+    -15 instead of exit 130. SIG_IGN survives shutdown, and no Python code is left to race.
+    """
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_IGN)
