@@ -29,11 +29,24 @@ def matrix_to_rpy(R: np.ndarray) -> np.ndarray:
     return np.stack([roll, pitch, yaw], -1)
 
 
+def cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """a × b of vectors (..., 3), broadcast: np.cross's arithmetic, bit for bit, without its
+    axis handling, which costs more than the products for the few rows of a world."""
+    a, b = np.asarray(a, dtype=np.float64), np.asarray(b, dtype=np.float64)
+    a0, a1, a2 = a[..., 0], a[..., 1], a[..., 2]
+    b0, b1, b2 = b[..., 0], b[..., 1], b[..., 2]
+    out = np.empty(np.broadcast_shapes(a.shape, b.shape))
+    np.subtract(a1 * b2, a2 * b1, out=out[..., 0])
+    np.subtract(a2 * b0, a0 * b2, out=out[..., 1])
+    np.subtract(a0 * b1, a1 * b0, out=out[..., 2])
+    return out
+
+
 def rotate(quat: np.ndarray, v: np.ndarray) -> np.ndarray:
     """Body vectors v (..., 3) into the world frame of quat (..., 4): R(q) v."""
     xyz, w = quat[..., :3], quat[..., 3:4]
-    t = 2.0 * np.cross(xyz, v)
-    return v + w * t + np.cross(xyz, t)
+    t = 2.0 * cross(xyz, v)
+    return v + w * t + cross(xyz, t)
 
 
 def quat_mul(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -47,8 +60,8 @@ def quat_mul(a: np.ndarray, b: np.ndarray) -> np.ndarray:
 def rotate_inverse(quat: np.ndarray, v: np.ndarray) -> np.ndarray:
     """World vectors v (..., 3) into the body frame of quat (..., 4): R(q)^T v."""
     xyz, w = quat[..., :3], quat[..., 3:4]
-    t = 2.0 * np.cross(xyz, v)
-    return v - w * t + np.cross(xyz, t)
+    t = 2.0 * cross(xyz, v)
+    return v - w * t + cross(xyz, t)
 
 
 def yaw_quat(yaw: np.ndarray) -> np.ndarray:

@@ -17,7 +17,7 @@ from a1_softmix.rotations import rotate_inverse, yaw_quat
 from a1_softmix.sim.actuator import Actuator, ActuatorConfig
 from a1_softmix.sim.state import RobotState
 from a1_softmix.sim.terrain import TerrainConfig
-from a1_softmix.sim.world import SimConfig, World, make_world
+from a1_softmix.sim.world import SimConfig, World, make_world, robots_per_world
 from a1_softmix.tasks.rewards import RewardInputs
 from a1_softmix.tasks.task import Task, TaskConfig
 
@@ -72,10 +72,10 @@ def buffer_spec(spec: BatchSpec) -> dict[str, tuple[tuple, np.dtype]]:
 
 
 def make_worlds(spec: BatchSpec, lo: int, hi: int, actuator: Actuator) -> list[tuple[World, slice]]:
-    """Robots lo:hi in worlds of ``sim.robots_per_world``, each with its slice of lo:hi, on the
-    engine ``sim.engine``; the actuator gives each engine its joint speed clamp and rotor
-    inertia."""
-    ids, per = np.arange(lo, hi), max(1, spec.sim.robots_per_world)
+    """Robots lo:hi in worlds of ``robots_per_world`` (sim/world.py), each with its slice of
+    lo:hi, on the engine ``sim.engine``; the actuator gives each engine its joint speed clamp
+    and rotor inertia."""
+    ids, per = np.arange(lo, hi), robots_per_world(spec.sim, hi - lo)
     return [(make_world(ids[a : a + per], spec.num_total, spec.sim, spec.terrain, actuator),
              slice(a, min(a + per, hi - lo)))
             for a in range(0, hi - lo, per)]
@@ -93,7 +93,7 @@ def _f32_finite(x: np.ndarray) -> np.ndarray:
     return np.abs(x) < _F32_MAX  # False for inf and NaN too
 
 class RobotBatch:
-    """Robots ``lo:hi`` of the population, in worlds of ``sim.robots_per_world``."""
+    """Robots ``lo:hi`` of the population, in worlds (make_worlds)."""
 
     def __init__(self, spec: BatchSpec, lo: int, hi: int, buffers: dict[str, np.ndarray]):
         self.spec = spec

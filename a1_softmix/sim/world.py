@@ -59,6 +59,9 @@ class World(Protocol):
     engine: str
     n: int
     damping_speed: str  # "end": damping integrated implicitly over a step; "start": explicitly
+    # True where the engine steps each robot on its own, so a world's size changes nothing but
+    # the calls per step: one world then holds all of a batch's robots (make_worlds)
+    steps_robots_alone: bool
     spawn: np.ndarray  # (n, 2) spawn point of each robot [m]
 
     def reset_robots(self, idx, base_pos, base_quat, q, base_lin_vel=None, base_ang_vel=None) -> None:
@@ -131,6 +134,20 @@ def check_engine(sim: SimConfig) -> None:
         raise ConfigError("env.sim.mujoco: impratio must be >= 1, solref_timeconst > 0 [s], iterations >= 1")
 
 
+def engine_class(engine: str) -> type:
+    """The World class of ``engine`` (a key of ENGINES), imported on first use."""
+    module, name = ENGINES[engine].split(":")
+    return getattr(importlib.import_module(module), name)
+
+
+def robots_per_world(sim: SimConfig, n: int) -> int:
+    """How many of a batch's n robots one world holds: ``sim.robots_per_world`` where robots
+    share the engine's solver (PyBullet: one client, slower per robot as it fills), all n where
+    each robot steps alone (MuJoCo: fewer, larger calls)."""
+    check_engine(sim)
+    return max(1, n if engine_class(sim.engine).steps_robots_alone else sim.robots_per_world)
+
+
 def make_world(global_ids, num_total: int, sim: SimConfig, terrain, actuator) -> World:
     """The World of ``sim.engine`` for robots ``global_ids``; ``actuator`` (sim/actuator.py)
     tells the engine its rotor inertia and joint speed clamp."""
@@ -138,6 +155,4 @@ def make_world(global_ids, num_total: int, sim: SimConfig, terrain, actuator) ->
     ids = np.asarray(global_ids)
     spawn = spawn_xy(ids, num_total, sim.spacing)
     half = 0.5 * spacing_extent(num_total, sim.spacing)
-    module, name = ENGINES[sim.engine].split(":")
-    cls = getattr(importlib.import_module(module), name)
-    return cls(ids, num_total, sim, terrain, actuator, spawn, half)
+    return engine_class(sim.engine)(ids, num_total, sim, terrain, actuator, spawn, half)

@@ -14,7 +14,7 @@ sim:
   dt: 0.0025
   decimation: 8       # policy step 0.02 s; the torque is recomputed every physics step
   spacing: 1.5        # spawn grid [m]
-  robots_per_world: 16  # 16 per world: 12.7k substeps/s vs 10.3k at 64, 8.9k at 128 (measured)
+  robots_per_world: 16  # PyBullet (MuJoCo: one world per worker, sim/world.py). 16 per world: 12.7k substeps/s vs 10.3k at 64, 8.9k at 128 (measured)
   solver_iterations: 20
   visual_shapes: false  # meshes only for rendering: 20 MB and 0.35 s per robot otherwise
   # PyBullet's default implicit friction cone lets loaded toes slide (a dash policy skated at

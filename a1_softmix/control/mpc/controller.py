@@ -39,7 +39,7 @@ from a1_softmix.control.mpc.gait import TrotGait
 from a1_softmix.control.mpc.model import body_model
 from a1_softmix.control.mpc.qp import QPConfig, SparseMPC
 from a1_softmix.errors import ConfigError
-from a1_softmix.rotations import matrix_to_rpy, quat_to_matrix
+from a1_softmix.rotations import cross, matrix_to_rpy, quat_to_matrix
 from a1_softmix.sim.state import RobotState
 
 # Neutral toe position under each hip in the trunk frame (the thigh sits l0 outward).
@@ -258,7 +258,7 @@ class MPCController(Controller):
         R = quat_to_matrix(state.base_quat)  # (n, 3, 3)
         com_arm = R @ self.com_offset  # (n, 3) trunk COM -> whole COM
         com = state.base_pos + com_arm
-        com_vel = state.base_lin_vel + np.cross(state.base_ang_vel, com_arm)
+        com_vel = state.base_lin_vel + cross(state.base_ang_vel, com_arm)
         # Trunk origin: the base position is the trunk COM, not the trunk frame.
         origin = state.base_pos - R @ self.trunk_com
         feet_trunk = kinematics.leg_fk(state.q) + robot.HIP_OFFSETS  # (n, 4, 3)

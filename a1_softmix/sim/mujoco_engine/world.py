@@ -16,7 +16,7 @@ import mujoco
 from mujoco import rollout
 
 from a1_softmix import robot
-from a1_softmix.rotations import quat_mul, rotate
+from a1_softmix.rotations import cross, quat_mul, rotate
 from a1_softmix.sanity import COL
 from a1_softmix.sim.mujoco_engine.model import build_model
 from a1_softmix.sim.state import FOOT_CONTACT_N, RobotState
@@ -31,6 +31,7 @@ class MujocoWorld:
 
     engine = "mujoco"
     damping_speed = "end"  # the back-EMF actuator, integrated implicitly (implicitfast)
+    steps_robots_alone = True  # one rollout row per robot
 
     def __init__(self, global_ids, num_total, sim, terrain, actuator, spawn, half_extent):
         self.n = n = len(global_ids)
@@ -99,7 +100,7 @@ class MujocoWorld:
             d.qpos[self.qadr] = q[k]
             lin = np.zeros(3) if base_lin_vel is None else np.asarray(base_lin_vel[k], float)
             ang = np.zeros(3) if base_ang_vel is None else np.asarray(base_ang_vel[k], float)
-            d.qvel[0:3] = lin - np.cross(ang, arm)  # the link origin's velocity
+            d.qvel[0:3] = lin - cross(ang, arm)  # the link origin's velocity
             d.qvel[3:6] = rotate(link * np.array([-1.0, -1.0, -1.0, 1.0]), ang)  # free joint: link axes
             mujoco.mj_getState(m, d, self.state[i], STATE)
             self.ctrl[i] = 0.0
@@ -142,7 +143,7 @@ class MujocoWorld:
         state.base_pos[sl] = qpos[:, 0:3] + arm
         state.base_quat[sl] = quat_mul(link, np.broadcast_to(self.inertial_quat, (self.n, 4)))
         state.base_ang_vel[sl] = w
-        state.base_lin_vel[sl] = qvel[:, 0:3] + np.cross(w, arm)
+        state.base_lin_vel[sl] = qvel[:, 0:3] + cross(w, arm)
 
     def _contacts(self, d):
         """Robot-ground contacts in d, for the sanity figures: (slots (c,), forces on the robot
@@ -194,7 +195,7 @@ class MujocoWorld:
                 c = on[np.argmin(dist[on])]  # the deepest point of this toe
                 b = int(self.toe_body[s])
                 mujoco.mj_objectVelocity(m, d, mujoco.mjtObj.mjOBJ_XBODY, b, v6, 0)
-                vc = v6[3:] + np.cross(v6[:3], d.contact.pos[c] - d.xpos[b])
+                vc = v6[3:] + cross(v6[:3], d.contact.pos[c] - d.xpos[b])
                 slip += float(np.hypot(vc[0], vc[1]))
                 stance += 1
             rows[i, COL["slip_sum"]] = slip

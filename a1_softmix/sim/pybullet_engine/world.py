@@ -23,6 +23,7 @@ class PyBulletWorld:
 
     engine = "pybullet"
     damping_speed = "start"  # Bullet has no implicit joint damping (apply_torques)
+    steps_robots_alone = False  # one client's solver and broadphase serve all its robots
 
     def __init__(self, global_ids, num_total, sim, terrain, actuator, spawn, half_extent):
         """actuator (sim/actuator.py): its ``joint_speed_clamp`` [rad/s] becomes PyBullet's
