@@ -57,12 +57,10 @@ def test_on_the_curve_the_motor_is_stall_torque_plus_back_emf_damping_and_inside
     np.testing.assert_allclose(d2, 0.0)
 
 
-@pytest.mark.parametrize("engine", ENGINES)
-def test_a_joint_at_full_command_speeds_up_along_the_curve_and_settles_at_the_no_load_speed(engine):
+def _spin_calf(engine: str, m: Actuator, seconds: float = 0.07):
     """A calf in zero gravity, the robot in the air, the other joints held by a PD as on a
-    test rig, commanded +33.5 N·m for 0.07 s: its speed rises to 21 rad/s (time constant
-    (I_link + I_rotor)/b ≈ 0.01 s) and never passes it."""
-    m = _motor()
+    test rig, commanded +33.5 N·m: (its speed at each step's end (k,), the speed the engine
+    took the damping at (k,)) [rad/s]."""
     w = make_world(np.array([0]), 1, SimConfig(engine=engine), TerrainConfig(), m)
     if engine == "mujoco":
         w.model.opt.gravity[:] = 0.0
@@ -74,9 +72,9 @@ def test_a_joint_at_full_command_speeds_up_along_the_curve_and_settles_at_the_no
     q0[2] = -2.69  # the FR calf at its lower limit: 1.78 rad of range ahead
     w.reset_robots([0], [[0.0, 0.0, 1.0]], [[0.0, 0.0, 0.0, 1.0]], q0[None])
     q, dq = q0[None].copy(), np.zeros((1, 12))
-    speeds = []
+    speeds, damped = [], []
     try:
-        for _ in range(int(round(0.07 / SimConfig().dt))):
+        for _ in range(int(round(seconds / SimConfig().dt))):
             cmd = 55.0 * (q0 - q) - 2.0 * dq  # the other joints held by the PD, as on a test rig
             cmd[0, 2] = 33.5
             torque, damping = m.drive(cmd, dq)
@@ -84,9 +82,17 @@ def test_a_joint_at_full_command_speeds_up_along_the_curve_and_settles_at_the_no
             w.step()
             w.read_joints(q, dq)
             speeds.append(dq[0, 2])
+            damped.append(w.damping_speeds(dq)[0, 2])
     finally:
         w.close()
-    speeds = np.array(speeds)
+    return np.array(speeds), np.array(damped)
+
+
+@pytest.mark.parametrize("engine", ENGINES)
+def test_a_joint_at_full_command_speeds_up_along_the_curve_and_settles_at_the_no_load_speed(engine):
+    """Commanded +33.5 N·m for 0.07 s, the calf's speed rises to 21 rad/s (time constant
+    (I_link + I_rotor)/b ≈ 0.01 s) and never passes it."""
+    speeds, _ = _spin_calf(engine, _motor())
     assert speeds.max() <= 21.0 * 1.002
     # PyBullet's geared rotor links go through its iterative solver (20 iterations), which
     # drags them a little: the calf settles 4-5% short there (MuJoCo's armature is exact)
@@ -94,12 +100,27 @@ def test_a_joint_at_full_command_speeds_up_along_the_curve_and_settles_at_the_no
     assert np.all(np.diff(speeds[:10]) > 0)  # it accelerates along the curve from standstill
 
 
-def test_a_short_dash_under_the_motor_physics_keeps_its_work_on_the_curve():
-    """The 10 m/s dash exploit policy (it falls, but works its motors hard), 2 s in MuJoCo:
-    at most 5% of the positive motor work beyond the curve (a1_motor: the curve at the
-    substep's start speed, well above), and no peak above the curve's 2110 W."""
+def test_pybullet_takes_the_back_emf_at_the_speed_the_joint_ends_the_step_with():
+    """Bullet applies the damping explicitly, at a predicted end speed (the last step's change
+    of speed carried on): while the calf speeds up, the prediction is within a third of the
+    error the start speed would make (the start speed misses by the whole step's Δω)."""
+    speeds, damped = _spin_calf("pybullet", _motor(), seconds=0.03)
+    start = np.concatenate([[0.0], speeds[:-1]])
+    run = slice(2, None)  # from the third step: two speeds to extrapolate from
+    err_pred = np.abs(damped - speeds)[run].sum()
+    err_start = np.abs(start - speeds)[run].sum()
+    assert err_start > 1.0  # rad/s summed: the calf really accelerates
+    assert err_pred < err_start / 3, (err_pred, err_start)
+
+
+@pytest.mark.parametrize("engine", ENGINES)
+def test_a_short_dash_under_the_motor_physics_keeps_its_work_on_the_curve(engine):
+    """The 10 m/s dash exploit policy (it falls, but works its motors hard), 2 s: at most 5%
+    of the positive motor work beyond the curve (measured: MuJoCo 1.0%, PyBullet 4.1% with
+    the damping at the predicted end speed, 11% at the start speed; a1_motor 22%), and no
+    peak above the curve's 2110 W."""
     trace, valid = sanity_rollout(FIXTURES / "dash_exploit_policy.pt", "actuator=a1_dc_motor",
-                                  "env.sim.engine=mujoco", seconds=2.0, robots=2)
+                                  f"env.sim.engine={engine}", seconds=2.0, robots=2)
     work = trace[..., COL["pos_work"]][valid].sum()
     off = trace[..., COL["off_curve_work"]][valid].sum()
     assert work > 100.0  # J: the motors did work

@@ -116,9 +116,7 @@ class RobotBatch:
         self.tau_sq = np.zeros(self.n)
         self.sanity = sanity.Recorder(self.n, self.actuator, sim.dt) if spec.sanity else None
         self._unclamped = np.zeros(self.n)  # fastest joint before the engine's clamp, per substep
-        # (n, 1): robots whose engine takes a damping at the substep's start speed (World.damping_speed)
-        self._damp_at_start = np.concatenate(
-            [np.full(sl.stop - sl.start, w.damping_speed == "start") for w, sl in self.worlds])[:, None]
+        self._damped_at = np.zeros((self.n, 12))  # the speeds each engine took the damping at
         # On uneven ground start above the highest bump (+2 cm for the joint noise).
         self.spawn_z = robot.STANDING_HEIGHT + (spec.terrain.height_range + 0.02 if spec.terrain.uneven else 0.0)
 
@@ -178,16 +176,15 @@ class RobotBatch:
             if self.stack.needs_base_state:
                 self._read_base()
             torque, damping = self.actuator.drive(self.stack.torque(st), st.dq)
-            dq_start = st.dq.copy() if damping is not None and self._damp_at_start.any() else None
             for w, sl in self.worlds:
                 w.apply_torques(torque[sl], None if damping is None else damping[sl])
                 w.step()
                 w.read_joints(st.q[sl], st.dq[sl])
+                if damping is not None:
+                    self._damped_at[sl] = w.damping_speeds(st.dq[sl])
                 if rec is not None:
                     w.read_unclamped_speed(self._unclamped[sl])
-            # the speed each engine took the damping at
-            felt = st.dq if dq_start is None else np.where(self._damp_at_start, dq_start, st.dq)
-            tau = self.actuator.applied(torque, damping, felt)
+            tau = self.actuator.applied(torque, damping, self._damped_at)
             self.tau_sq += np.einsum("ij,ij->i", tau, tau)
             if rec is not None:
                 rec.substep(tau, st.dq, self._unclamped)

@@ -140,8 +140,9 @@ class Actuator:
 
     def applied(self, torque: np.ndarray, damping: np.ndarray | None, dq: np.ndarray) -> np.ndarray:
         """(n, 12) [N·m] the torque the joints felt over the substep, given ``drive``'s output
-        and the speeds dq (n, 12) the engine took the damping at (World.damping_speed: the
-        substep's end where it integrates damping implicitly, its start where explicitly)."""
+        and the speeds dq (n, 12) the engine took the damping at (World.damping_speeds: the
+        substep's end where it integrates damping implicitly, a prediction of it where
+        explicitly)."""
         return torque if damping is None else torque - damping * dq
 
     def power_envelope(self, dq: np.ndarray) -> np.ndarray:

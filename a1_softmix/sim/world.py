@@ -58,7 +58,6 @@ class World(Protocol):
 
     engine: str
     n: int
-    damping_speed: str  # "end": damping integrated implicitly over a step; "start": explicitly
     # True where the engine steps each robot on its own, so a world's size changes nothing but
     # the calls per step: one world then holds all of a batch's robots (make_worlds)
     steps_robots_alone: bool
@@ -73,6 +72,11 @@ class World(Protocol):
 
     def step(self) -> None:
         """Advance every robot by one physics step."""
+
+    def damping_speeds(self, dq: np.ndarray) -> np.ndarray:
+        """(n, 12) [rad/s] the joint speeds the last step's damping acted at, given the speeds
+        dq (n, 12) the step ended with: dq itself where the engine integrates the damping
+        implicitly, the speed it predicted for the step's end where it applies it explicitly."""
 
     def read_joints(self, q: np.ndarray, dq: np.ndarray) -> None:
         """Fill q, dq (n, 12) in place [rad, rad/s]."""

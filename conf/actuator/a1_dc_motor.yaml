@@ -8,7 +8,8 @@
 # - braking past the no-load speed: tau_max = tau_sat (1 - w/w_max) turns negative there
 #   (the back-EMF exceeds the drive voltage), instead of stopping at 0;
 # - the curve held within each substep: its slope is a back-EMF damping tau_sat/w_max that the
-#   engine integrates over the substep (MuJoCo implicitly; PyBullet explicitly, at the start);
+#   engine integrates over the substep (MuJoCo implicitly; PyBullet explicitly, at the speed
+#   the joint is predicted to end the substep with);
 # - no joint speed clamp but a safety bound far above the no-load speed.
 name: a1_dc_motor
 effort_limit: [33.5, 33.5, 33.5]        # hip, thigh, calf [N·m]

@@ -30,7 +30,6 @@ class MujocoWorld:
     """Robots ``global_ids`` of ``num_total``: the World protocol (sim/world.py) on MuJoCo."""
 
     engine = "mujoco"
-    damping_speed = "end"  # the back-EMF actuator, integrated implicitly (implicitfast)
     steps_robots_alone = True  # one rollout row per robot
 
     def __init__(self, global_ids, num_total, sim, terrain, actuator, spawn, half_extent):
@@ -123,6 +122,10 @@ class MujocoWorld:
             held = np.clip(v, -self.clamp, self.clamp)  # before it integrates the positions,
             self.state[:, self._qvel0 + self.dadr] = held  # so the step moves at the held speed
             self.state[:, self._qpos0 + self.qadr] -= self.model.opt.timestep * (v - held)
+
+    def damping_speeds(self, dq: np.ndarray) -> np.ndarray:
+        """The back-EMF actuator is integrated implicitly (implicitfast): at the end speeds dq."""
+        return dq
 
     # --- reading -------------------------------------------------------------------
     def read_unclamped_speed(self, out: np.ndarray) -> None:

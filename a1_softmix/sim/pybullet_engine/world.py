@@ -22,7 +22,6 @@ class PyBulletWorld:
     """
 
     engine = "pybullet"
-    damping_speed = "start"  # Bullet has no implicit joint damping (apply_torques)
     steps_robots_alone = False  # one client's solver and broadphase serve all its robots
 
     def __init__(self, global_ids, num_total, sim, terrain, actuator, spawn, half_extent):
@@ -64,6 +63,8 @@ class PyBulletWorld:
             )
             self.bodies.append(b)
         self._find_ids(self.bodies[0])
+        self._dq_last = np.zeros((self.n, 12))  # joint speeds at the last step's start [rad/s]
+        self._damped_at = np.zeros((self.n, 12))  # the speeds the last step's damping took [rad/s]
         for b in self.bodies:
             for link in range(-1, pb.getNumJoints(b, physicsClientId=c)):
                 pb.setCollisionFilterGroupMask(
@@ -109,21 +110,33 @@ class PyBulletWorld:
             )
             for r in self.rotor_ids:  # a rotor keeps GEAR x its joint's old speed otherwise
                 pb.resetJointState(b, r, 0.0, 0.0, physicsClientId=c)
+        self._dq_last[np.asarray(idx, dtype=int)] = 0.0  # at rest: no acceleration to extrapolate
 
     def apply_torques(self, tau: np.ndarray, damping: np.ndarray | None = None) -> None:
-        """tau: (n, 12) [N·m], already clipped to the limits; damping (n, 12) [N·m·s/rad]:
-        Bullet has no implicit joint damping, so it is applied explicitly, at the joint speed
-        of the step's start."""
+        """tau: (n, 12) [N·m], already clipped to the limits; damping (n, 12) [N·m·s/rad].
+
+        Bullet has no implicit joint damping, so it is applied explicitly, at the speed the
+        joint is predicted to end the step with: the start speed plus the last step's change
+        of speed (ω + (ω - ω_last)), kept between 0 and twice ω. A back-EMF taken at the start
+        speed leaves the motor off its curve by b Δω for the whole step (sim/actuator.py);
+        the prediction leaves only the change of acceleration."""
         c, ids, mode = self.client, self.joint_ids, pb.TORQUE_CONTROL
         if damping is not None:
             dq = np.empty((self.n, 12))
             self.read_joints(np.empty((self.n, 12)), dq)
-            tau = tau - damping * dq
+            pred = 2.0 * dq - self._dq_last
+            np.clip(pred, np.minimum(0.0, 2.0 * dq), np.maximum(0.0, 2.0 * dq), out=self._damped_at)
+            self._dq_last = dq
+            tau = tau - damping * self._damped_at
         for b, t in zip(self.bodies, tau.tolist()):
             pb.setJointMotorControlArray(b, ids, mode, forces=t, physicsClientId=c)
 
     def step(self) -> None:
         pb.stepSimulation(physicsClientId=self.client)
+
+    def damping_speeds(self, dq: np.ndarray) -> np.ndarray:
+        """The speeds apply_torques predicted and took the damping at (dq is not used)."""
+        return self._damped_at
 
     # --- reading -------------------------------------------------------------------
     def read_joints(self, q: np.ndarray, dq: np.ndarray) -> None:
