@@ -12,7 +12,7 @@ import pandas as pd
 from a1_softmix.config import run_name
 from experiments import plan
 
-from .runs import checkpoint_iteration, read_json
+from .runs import checkpoint_iteration, read_json, sanity_of
 from .text import fmt, md_table
 
 ENGINE, ACTUATOR = "mujoco", "a1_dc_motor"
@@ -53,7 +53,7 @@ def motor_physics_rows(runs_root: Path, stash_root: Path | None = None) -> list[
                 row[key] = (m or {}).get(key)
             if m and "joint_speed_unclamped_p99_rad_s" not in m:  # older metrics: the clamped speed
                 row["joint_speed_unclamped_p99_rad_s"] = m.get("joint_speed_p99_rad_s")
-            row["sanity"] = ", ".join(m.get("sanity_violations") or []) or "ok" if m else ""
+            row["sanity"] = (", ".join(sanity_of(m)[1]) or "ok") if m else ""
             rows.append(row)
     return rows
 

@@ -96,15 +96,16 @@ def _read_csv(path: Path) -> pd.DataFrame | None:
 def sanity_of(m: dict) -> tuple[bool, list[str]]:
     """(has sanity figures, names of broken bounds) of one metrics dict.
 
-    The recorded ``sanity_violations`` list is used when present; otherwise the bounds are
-    checked on whatever figures there are. An old metrics.json without figures breaks nothing."""
+    The bounds recorded at evaluation (``sanity_violations``) and today's BOUNDS checked on the
+    figures it has, together: a bound added since (the motor's off-curve share, its peak
+    power) flags an old evaluation whose figure breaks it. An old metrics.json without
+    figures breaks nothing."""
     has = "sanity_violations" in m or any(k in m for k in SANITY_KEYS)
     if not has:
         return False, []
-    broken = m.get("sanity_violations")
-    if broken is None:
-        broken = violations({k: m[k] for k in SANITY_KEYS if isinstance(m.get(k), (int, float))})
-    return True, [str(b) for b in broken]
+    now = violations({k: m[k] for k in SANITY_KEYS if isinstance(m.get(k), (int, float))})
+    recorded = [str(b) for b in m.get("sanity_violations") or []]
+    return True, [k for k in SANITY_KEYS if k in now or k in recorded] + [b for b in recorded if b not in SANITY_KEYS]
 
 
 def checkpoint_iteration(run: Path) -> int | None:

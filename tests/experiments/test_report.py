@@ -424,3 +424,15 @@ def test_the_readme_links_each_seed_1_policy_and_gif_and_says_when_joints_sit_at
     m = pd.DataFrame({"task": "dash", "terrain": "flat", "controller": "proposed", "seed": [1, 2], "tag": "none",
                       "has_sanity": True, "sanity_broken": [[], []], "joint_speed_ratio_p99": [1.0, 0.7]})
     assert "In 1 of 2 evaluations with the figure the fastest joint's p99 speed is at its limit" in sanity_markdown(m)
+
+
+def test_an_old_evaluation_is_flagged_for_a_bound_added_after_it_was_made():
+    """Recorded at evaluation: only the speed broke a bound; its off-curve share 0.27 breaks
+    the motor bound (≤ 0.05) added later, and both are named, in BOUNDS order."""
+    from experiments.report.runs import sanity_of
+
+    old = {"real_speed_m_s": 5.97, "motor_work_off_curve_share": 0.27, "joint_speed_p99_rad_s": 21.0,
+           "sanity_violations": ["real_speed_m_s"]}
+    assert sanity_of(old) == (True, ["real_speed_m_s", "motor_work_off_curve_share"])
+    assert sanity_of({"real_speed_m_s": 1.0, "sanity_violations": []}) == (True, [])
+    assert sanity_of({"mean_return": 3.0}) == (False, [])
