@@ -116,7 +116,7 @@ def test_pybullet_takes_the_back_emf_at_the_speed_the_joint_ends_the_step_with()
 @pytest.mark.parametrize("engine", ENGINES)
 def test_a_short_dash_under_the_motor_physics_keeps_its_work_on_the_curve(engine):
     """The 10 m/s dash exploit policy (it falls, but works its motors hard), 2 s: at most 5%
-    of the positive motor work beyond the curve (measured: MuJoCo 1.0%, PyBullet 4.1% with
+    of the positive motor work beyond the curve (measured: MuJoCo 1.0%, PyBullet 3.7% with
     the damping at the predicted end speed, 11% at the start speed; a1_motor 22%), and no
     peak above the curve's 2110 W."""
     trace, valid = sanity_rollout(FIXTURES / "dash_exploit_policy.pt", "actuator=a1_dc_motor",

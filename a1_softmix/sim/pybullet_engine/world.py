@@ -63,7 +63,12 @@ class PyBulletWorld:
             )
             self.bodies.append(b)
         self._find_ids(self.bodies[0])
-        self._dq_last = np.zeros((self.n, 12))  # joint speeds at the last step's start [rad/s]
+        self.dt = float(sim.dt)
+        # the damping's explicit step (apply_torques): each joint's inertia at the standing pose
+        # [kg·m²], and the last step's start speeds [rad/s] and torques [N·m]
+        self.joint_inertia = np.diag(self._mass_matrix_at(self.bodies[0], robot.DEFAULT_JOINT_POS))
+        self._dq_last = np.zeros((self.n, 12))
+        self._tau_last = np.zeros((self.n, 12))
         self._damped_at = np.zeros((self.n, 12))  # the speeds the last step's damping took [rad/s]
         for b in self.bodies:
             for link in range(-1, pb.getNumJoints(b, physicsClientId=c)):
@@ -110,24 +115,29 @@ class PyBulletWorld:
             )
             for r in self.rotor_ids:  # a rotor keeps GEAR x its joint's old speed otherwise
                 pb.resetJointState(b, r, 0.0, 0.0, physicsClientId=c)
-        self._dq_last[np.asarray(idx, dtype=int)] = 0.0  # at rest: no acceleration to extrapolate
+        at_rest = np.asarray(idx, dtype=int)  # no acceleration to extrapolate
+        self._dq_last[at_rest] = 0.0
+        self._tau_last[at_rest] = 0.0
 
     def apply_torques(self, tau: np.ndarray, damping: np.ndarray | None = None) -> None:
         """tau: (n, 12) [N·m], already clipped to the limits; damping (n, 12) [N·m·s/rad].
 
-        Bullet has no implicit joint damping, so it is applied explicitly, at the speed the
-        joint is predicted to end the step with: the start speed plus the last step's change
-        of speed (ω + (ω - ω_last)), kept between 0 and twice ω. A back-EMF taken at the start
-        speed leaves the motor off its curve by b Δω for the whole step (sim/actuator.py);
-        the prediction leaves only the change of acceleration."""
+        Bullet has no implicit joint damping, so the damping is applied explicitly, at the speed
+        the joint is predicted to end the step with. The last step's acceleration, corrected
+        for the change of torque through the joint's inertia I, is carried on, and the damping
+        solved for implicitly:
+            ω_end = (2ω - ω_last + (dt/I)(τ - τ_last)) / (1 + b dt/I).
+        A back-EMF taken at the start speed leaves the motor off its curve by b Δω for the
+        whole step (sim/actuator.py); the prediction leaves what the rest of the body changes."""
         c, ids, mode = self.client, self.joint_ids, pb.TORQUE_CONTROL
         if damping is not None:
             dq = np.empty((self.n, 12))
             self.read_joints(np.empty((self.n, 12)), dq)
-            pred = 2.0 * dq - self._dq_last
-            np.clip(pred, np.minimum(0.0, 2.0 * dq), np.maximum(0.0, 2.0 * dq), out=self._damped_at)
+            gain = self.dt / self.joint_inertia  # (12,) [rad/s per N·m]
+            self._damped_at = (2.0 * dq - self._dq_last + gain * (tau - self._tau_last)) / (1.0 + damping * gain)
             self._dq_last = dq
             tau = tau - damping * self._damped_at
+            self._tau_last = tau
         for b, t in zip(self.bodies, tau.tolist()):
             pb.setJointMotorControlArray(b, ids, mode, forces=t, physicsClientId=c)
 
@@ -263,11 +273,17 @@ class PyBulletWorld:
         joint order, PyBullet's own (calculateMassMatrix); the geared rotors add their
         armature to the diagonal (rotors.py), which is how their inertia reaches a joint.
         full: (18, 18), the floating base's 6 coordinates first."""
-        c, b = self.client, self.bodies[i]
+        return self._mass_matrix_at(self.bodies[i], None, full)
+
+    def _mass_matrix_at(self, b: int, q: np.ndarray | None, full: bool = False) -> np.ndarray:
+        """mass_matrix of body b with its leg joints at q (12,) [rad] (None: where they are)."""
+        c = self.client
         movable = [j for j in range(pb.getNumJoints(b, physicsClientId=c))
                    if pb.getJointInfo(b, j, physicsClientId=c)[2] != pb.JOINT_FIXED]
-        pos = [pb.getJointState(b, j, physicsClientId=c)[0] for j in movable]
-        mat = np.array(pb.calculateMassMatrix(b, pos, physicsClientId=c))
+        pos = {j: pb.getJointState(b, j, physicsClientId=c)[0] for j in movable}
+        if q is not None:
+            pos.update(zip(self.joint_ids, np.asarray(q, dtype=float).tolist()))
+        mat = np.array(pb.calculateMassMatrix(b, [pos[j] for j in movable], physicsClientId=c))
         dof = [6 + movable.index(j) for j in self.joint_ids]  # 6 base coordinates first
         sel = list(range(6)) + dof if full else dof
         m = mat[np.ix_(sel, sel)]
