@@ -91,7 +91,7 @@ def build(runs_root: Path, out: Path, legacy_root: Path | None = None, scale: st
         (out / "motor_physics.md").write_text(
             "# The A1's motors as physics\n\n" + MOTOR_INTRO + "\n\n" + motor + f"\nMade by `{command}`.\n")
     write_readme(out, command, summaries, metrics, t3, t4, figures, claims, extra, prog_md, fw=fw, contact=stats4,
-                 scale=scale, motor=motor)
+                 scale=scale, motor=motor and motor_physics_markdown(runs_root, out / "in_progress", table=False))
     if legacy_root is not None:
         wrote = L.write_into(out / "STATUS.md", L.legacy_markdown(L.legacy_table(load_metrics(legacy_root), metrics)))
         print(f"{'wrote' if wrote else 'skipped'} the legacy table of {out / 'STATUS.md'}"

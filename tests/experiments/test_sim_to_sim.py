@@ -117,3 +117,25 @@ def test_the_gif_stage_renders_the_tables_runs_and_leaves_the_motor_physics_runs
         (tmp_path / name / "seed1" / "policy.pt").write_bytes(b"")
     reproduce.render_all(tmp_path, tmp_path / "gifs", 0.4)
     assert [c[c.index("--controller") + 1] for c in calls] == ["proposed"]
+
+
+@pytest.mark.parametrize("speed, left", [(3.5, False), (5.5, True)])
+def test_what_the_motor_physics_changed_names_speed_joint_ratio_sanity_and_what_is_left_past_the_bound(
+        tmp_path, speed, left):
+    from experiments.report import motor_physics as M
+
+    _eval(tmp_path, "dash_flat_proposed", 1, "none", mean_return=200.0, real_speed_m_s=5.9, mean_w_torque=0.38)
+    _eval(tmp_path, "dash_flat_hybrid", 1, "none", mean_return=100.0, real_speed_m_s=5.7)
+    for name, ret in (("dash_flat_proposed_mujoco_a1_dc_motor", 150.0), ("dash_flat_hybrid_mujoco_a1_dc_motor", 100.0)):
+        _eval(tmp_path, name, 1, "none", mean_return=ret, real_speed_m_s=speed, joint_speed_unclamped_p99_rad_s=26.7,
+              motor_work_off_curve_share=0.006, mean_w_torque=0.44)
+        _eval(tmp_path, name, 1, "none_pybullet", mean_return=ret / 2, real_speed_m_s=speed - 1.3)
+    text = M.changes_markdown(M.motor_physics_rows(tmp_path))
+    assert f"runs {speed:.2f} / {speed - 1.3:.2f} m/s" in text
+    assert "26.7 / 21.0 rad/s p99" in text and "0.006 / n/a" in text
+    assert "w_tau: 0.38 → 0.44 / n/a" in text
+    assert "ratio: 2.00 → 1.50 / 1.50" in text  # proposed / hybrid: 200/100, then 150/100 and 75/50
+    assert ("joint_speed_unclamped_p99_rad_s" in text) and (("real_speed_m_s" in text.split("sanity")[1]) == left)
+    assert ("What is left" in text) == left
+    if left:
+        assert "differs by 1.3-1.3 m/s between the engines" in text
