@@ -211,3 +211,12 @@ def test_a_joint_held_at_the_speed_clamp_moves_at_the_clamped_speed(engine):
     w.close()
     assert dq[0, 2] == pytest.approx(28.6, rel=1e-6)
     np.testing.assert_allclose(np.diff(angles[-4:]) / DT, 28.6, rtol=1e-3)
+
+
+def test_mujoco_holds_a_batch_in_one_world_and_pybullet_in_worlds_of_robots_per_world():
+    """MuJoCo steps each robot alone, so one world takes them all (fewer, larger calls);
+    PyBullet's robots share a solver, so they go in worlds of env.sim.robots_per_world."""
+    from a1_softmix.sim.world import robots_per_world
+
+    assert robots_per_world(SimConfig(engine="mujoco", robots_per_world=16), 128) == 128
+    assert robots_per_world(SimConfig(engine="pybullet", robots_per_world=16), 128) == 16
