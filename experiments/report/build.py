@@ -11,7 +11,7 @@ import pandas as pd
 from experiments.plan import SEEDS
 
 from . import claims as C
-from .motor_physics import MOTOR_INTRO, motor_physics_markdown
+from .motor_physics import MOTOR_INTRO, motor_physics_markdown, motor_physics_rows
 from . import figures as F
 from . import legacy as L
 from . import marks
@@ -86,12 +86,13 @@ def build(runs_root: Path, out: Path, legacy_root: Path | None = None, scale: st
         (out / "claims.md").unlink(missing_ok=True)  # a pipeline check has no verdicts to keep
     else:
         write_claims_md(out, command, claims, t3, t4)
-    motor = motor_physics_markdown(runs_root, out / "in_progress")
+    motor_rows = motor_physics_rows(runs_root, out / "in_progress")
+    motor = motor_physics_markdown(motor_rows)
     if motor:
         (out / "motor_physics.md").write_text(
             "# The A1's motors as physics\n\n" + MOTOR_INTRO + "\n\n" + motor + f"\nMade by `{command}`.\n")
     write_readme(out, command, summaries, metrics, t3, t4, figures, claims, extra, prog_md, fw=fw, contact=stats4,
-                 scale=scale, motor=motor and motor_physics_markdown(runs_root, out / "in_progress", table=False))
+                 scale=scale, motor=motor and motor_physics_markdown(motor_rows, table=False))
     if legacy_root is not None:
         wrote = L.write_into(out / "STATUS.md", L.legacy_markdown(L.legacy_table(load_metrics(legacy_root), metrics)))
         print(f"{'wrote' if wrote else 'skipped'} the legacy table of {out / 'STATUS.md'}"

@@ -94,7 +94,7 @@ def changes_markdown(rows: list[dict]) -> str:
     if all(v[w]["real_speed_m_s"] is None for w in NEW):
         return ""
     hyb = {w: _value(rows, "dash/flat/hybrid", w, "real_speed_m_s") for w in NEW}
-    out = [f"What the motor physics changed (seed 1; MuJoCo / PyBullet beside the tables' a1_motor cell):"]
+    out = ["What the motor physics changed (seed 1; MuJoCo / PyBullet beside the tables' a1_motor cell):"]
     out.append(f"- dash speed: dash/flat/proposed runs {fmt(v[NEW[0]]['real_speed_m_s'], 2)} / "
                f"{fmt(v[NEW[1]]['real_speed_m_s'], 2)} m/s (hybrid {fmt(hyb[NEW[0]], 2)} / {fmt(hyb[NEW[1]], 2)}),"
                f" against {fmt(v[TABLES]['real_speed_m_s'], 2)} under a1_motor and the {BOUNDS['real_speed_m_s']:g} m/s bound;")
@@ -113,20 +113,18 @@ def changes_markdown(rows: list[dict]) -> str:
     speeds = [x for x in (v[NEW[0]]["real_speed_m_s"], v[NEW[1]]["real_speed_m_s"]) if x is not None]
     text = "\n".join(out) + "\n"
     if speeds and max(speeds) > BOUNDS["real_speed_m_s"]:
-        gaps = [abs(_value(rows, c, NEW[0], "real_speed_m_s") - _value(rows, c, NEW[1], "real_speed_m_s"))
-                for c in ("dash/flat/proposed", "dash/flat/hybrid")
-                if None not in (_value(rows, c, NEW[0], "real_speed_m_s"), _value(rows, c, NEW[1], "real_speed_m_s"))]
+        pairs = ((v[NEW[0]]["real_speed_m_s"], v[NEW[1]]["real_speed_m_s"]), (hyb[NEW[0]], hyb[NEW[1]]))
+        gaps = [abs(a - b) for a, b in pairs if None not in (a, b)]
         gap = (f"the same dash policy's speed differs by {fmt(min(gaps), 1)}-{fmt(max(gaps), 1)} m/s between the engines"
-               " (the table above); a drop and a stance test against a real A1 would say which is right"
+               " (motor_physics.md); a drop and a stance test against a real A1 would say which is right"
                if gaps else "not yet measured")
         text += "\n" + CANDIDATES.format(gap=gap) + "\n"
     return text
 
 
-def motor_physics_markdown(runs_root: Path, stash_root: Path | None = None, table: bool = True) -> str:
-    """The table, the dash ratios and what changed; '' when no new run exists yet. table=False
-    (README.md's section): the table only while nothing new is evaluated."""
-    rows = motor_physics_rows(runs_root, stash_root)
+def motor_physics_markdown(rows: list[dict], table: bool = True) -> str:
+    """The table, the dash ratios and what changed, from motor_physics_rows; '' when no new run
+    exists yet. table=False (README.md's section): the table only while nothing new is evaluated."""
     if not any(r["state"] != "not started" for r in rows if r["where"] != TABLES):
         return ""
     changes = changes_markdown(rows)

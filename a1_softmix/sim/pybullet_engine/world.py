@@ -67,6 +67,7 @@ class PyBulletWorld:
         # the damping's explicit step (apply_torques): each joint's inertia at the standing pose
         # [kg·m²], and the last step's start speeds [rad/s] and torques [N·m]
         self.joint_inertia = np.diag(self._mass_matrix_at(self.bodies[0], robot.DEFAULT_JOINT_POS))
+        self._gain = self.dt / self.joint_inertia  # (12,) [rad/s per N·m] of one step
         self._dq_last = np.zeros((self.n, 12))
         self._tau_last = np.zeros((self.n, 12))
         self._damped_at = np.zeros((self.n, 12))  # the speeds the last step's damping took [rad/s]
@@ -133,7 +134,7 @@ class PyBulletWorld:
         if damping is not None:
             dq = np.empty((self.n, 12))
             self.read_joints(np.empty((self.n, 12)), dq)
-            gain = self.dt / self.joint_inertia  # (12,) [rad/s per N·m]
+            gain = self._gain
             self._damped_at = (2.0 * dq - self._dq_last + gain * (tau - self._tau_last)) / (1.0 + damping * gain)
             self._dq_last = dq
             tau = tau - damping * self._damped_at
