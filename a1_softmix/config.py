@@ -91,10 +91,20 @@ class Config:
     run_name: str = "${a1.run_name:${task.name},${terrain.name},${controller.name},${env.sim.engine},${actuator.name}}"
 
 
+# The physics of the paper tables: a run on other physics says so in its name and its command.
+TABLES_PHYSICS = {"env.sim.engine": "pybullet", "actuator": "a1_motor"}
+
+
+def other_physics(engine: str = "pybullet", actuator: str = "a1_motor") -> dict[str, str]:
+    """The overrides (key: value) by which a run's physics differs from TABLES_PHYSICS."""
+    given = dict(zip(TABLES_PHYSICS, (engine, actuator)))
+    return {k: v for k, v in given.items() if v != TABLES_PHYSICS[k]}
+
+
 def run_name(task: str, terrain: str, controller: str, engine: str = "pybullet", actuator: str = "a1_motor") -> str:
     """A training run's directory name: <task>_<terrain>_<controller>, and _<engine> and/or
     _<actuator> where it was trained on other physics than the tables' (PyBullet, a1_motor)."""
-    extra = "".join(f"_{v}" for v, default in ((engine, "pybullet"), (actuator, "a1_motor")) if v != default)
+    extra = "".join(f"_{v}" for v in other_physics(engine, actuator).values())
     return f"{task}_{terrain}_{controller}{extra}"
 
 

@@ -9,18 +9,22 @@ from pathlib import Path
 
 import pandas as pd
 
-from a1_softmix.config import run_name
+from a1_softmix.config import other_physics, run_name
 from experiments import plan
 
 from .runs import checkpoint_iteration, read_json, sanity_of
-from .text import fmt, md_table
+from .text import fmt, md_table, short_commit
 
 ENGINE, ACTUATOR = "mujoco", "a1_dc_motor"
 MOTOR_INTRO = ("Three cells trained again, seed 1, on MuJoCo under `actuator=a1_dc_motor` (the a1_motor curve with"
                " braking past the no-load speed, held within each substep, rotor inertia 0.01 kg·m², no joint clamp"
                " below 100 rad/s; docs/engines.md), evaluated on the protocol in MuJoCo and in PyBullet (its rotor"
                " links), beside the tables' cell (PyBullet, a1_motor, seed 1). The fastest joint is the speed the"
-               " engine integrated before any clamp (PyBullet: the clamped speed).")
+               " engine integrated before any clamp (PyBullet: the clamped speed). Evaluated on the protocol (64"
+               " robots × 20 s, eval seed 12345) with `python -m a1_softmix.evaluate +task=<task> terrain=flat"
+               " controller=<c> env.sim.engine=mujoco actuator=a1_dc_motor` (eval/none) and `python -m"
+               " a1_softmix.evaluate checkpoint=<run>/seed1/policy.pt env.sim.engine=pybullet` (eval/none_pybullet),"
+               " at the commits of the table's last column.")
 # (column, metrics.json key, digits)
 FIGURES = (("return", "mean_return", 2), ("real speed [m/s]", "real_speed_m_s", 2),
            ("fastest joint p99 [rad/s]", "joint_speed_unclamped_p99_rad_s", 1),
@@ -68,8 +72,21 @@ def motor_physics_rows(runs_root: Path, stash_root: Path | None = None) -> list[
             if m and "joint_speed_unclamped_p99_rad_s" not in m:  # older metrics: the clamped speed
                 row["joint_speed_unclamped_p99_rad_s"] = m.get("joint_speed_p99_rad_s")
             row["sanity"] = (", ".join(sanity_of(m)[1]) or "ok") if m else ""
+            row["commit"] = short_commit(m["commit"]) if m and m.get("commit") else "n/a"
+            summary = read_json(run / "summary.json") or {}
+            row["trained"] = f"`{training_command(summary)}`" if run == new and summary.get("command") else ""
+            row["trained_at"] = ", ".join(short_commit(c) for c in summary.get("commits_all_sessions") or [])
             rows.append(row)
     return rows
+
+
+def training_command(summary: dict) -> str:
+    """A run's training command from its summary.json, with its physics overrides where the
+    summary predates their being written into it (config.other_physics of its setup)."""
+    setup = summary.get("setup") or {}
+    physics = other_physics(setup.get("env.sim.engine", "pybullet"), setup.get("actuator", "a1_motor"))
+    cmd = summary["command"]
+    return cmd + "".join(f" {k}={v}" for k, v in physics.items() if f" {k}=" not in cmd)
 
 
 def dash_ratio(rows: list[dict], where: str) -> float | None:
@@ -130,8 +147,14 @@ def motor_physics_markdown(rows: list[dict], table: bool = True) -> str:
     changes = changes_markdown(rows)
     out = ""
     if table or not changes:
-        body = [[r["cell"], r["where"], r["state"], *[fmt(r[k], d) for _, k, d in FIGURES], r["sanity"]] for r in rows]
-        out = md_table(["cell", "physics", "state", *[c for c, _, _ in FIGURES], "sanity bounds broken"], body)
+        body = [[r["cell"], r["where"], r["state"], *[fmt(r[k], d) for _, k, d in FIGURES], r["sanity"], r["commit"]]
+                for r in rows]
+        out = md_table(["cell", "physics", "state", *[c for c, _, _ in FIGURES], "sanity bounds broken",
+                        "evaluated at"], body)
+        if table:  # how each new run was trained: its command (scale, seed) and every session's commit
+            out += "\nTrained (paper scale, seed 1):\n" + "".join(
+                f"- {r['cell']}: {r['trained']}, commits {r['trained_at']}\n" for r in rows
+                if r["where"] == NEW[0] and r["trained"])
     if table or not changes:  # the changes name the ratios too
         wheres = dict.fromkeys(r["where"] for r in rows)
         ratios = [f"{w}: {fmt(dash_ratio(rows, w), 2)}" for w in wheres]

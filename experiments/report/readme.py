@@ -317,8 +317,8 @@ def write_readme(out: Path, command: str, summaries, metrics, t3, t4, figures: d
                   " env.sim.engine=mujoco actuator=a1_dc_motor`, seed 1, paper scale; then `python -m"
                   " a1_softmix.evaluate` with the same overrides, and with `checkpoint=<run>/policy.pt"
                   " env.sim.engine=pybullet` into eval/none_pybullet); a run still training shows its stashed"
-                  " iteration (in_progress/<run>/seed1/RESUME.md names its commits). Each run's commits:"
-                  " [runs.md](runs.md).",
+                  " iteration (in_progress/<run>/seed1/RESUME.md names its commits). Each run's training"
+                  " and evaluation commits: [motor_physics.md](motor_physics.md).",
                   "What each cell is and how it was made: [motor_physics.md](motor_physics.md).", ""]
     if extra is not None and not extra.empty:
         lines += ["## Beyond the paper's tables", "", "Other controllers on the same protocol (no paper numbers to compare):", "",

@@ -139,3 +139,17 @@ def test_what_the_motor_physics_changed_names_speed_joint_ratio_sanity_and_what_
     assert ("What is left" in text) == left
     if left:
         assert "differs by 1.3-1.3 m/s between the engines" in text
+
+
+def test_a_motor_physics_runs_training_command_names_its_physics_even_from_an_older_summary():
+    from a1_softmix.config import other_physics
+    from experiments.report.motor_physics import training_command
+
+    setup = {"env.sim.engine": "mujoco", "actuator": "a1_dc_motor"}
+    old = {"command": "python -m a1_softmix.train +task=dash terrain=flat controller=proposed scale=paper seed=1",
+           "setup": setup}
+    want = old["command"] + " env.sim.engine=mujoco actuator=a1_dc_motor"
+    assert training_command(old) == want
+    assert training_command({"command": want, "setup": setup}) == want  # written once, not twice
+    assert other_physics("pybullet", "a1_motor") == {}
+    assert other_physics("pybullet", "a1_dc_motor") == {"actuator": "a1_dc_motor"}
