@@ -113,6 +113,44 @@ def test_the_same_open_loop_torques_from_the_same_state_move_the_trunk_alike_for
     assert np.linalg.norm(ends["mujoco"] - ends["pybullet"]) < 0.001
 
 
+@pytest.mark.parametrize("engine", ENGINES)
+def test_a_robot_on_its_back_touches_the_ground_with_its_trunk_and_rests_on_it(engine):
+    """Every link meets the ground (MuJoCo: one contact pair per robot geom), not only the toes."""
+    w = _world(engine)
+    _place(w, 0.3, quat=[1.0, 0.0, 0.0, 0.0])  # upside down
+    _stand(w, int(round(1.0 / DT)))
+    force, trunk = np.zeros((1, 4, 3)), np.zeros(1, bool)
+    w.read_contacts(force, trunk)
+    assert trunk.all()
+    assert _base(w).base_pos[0, 2] < 0.1  # lies on its back, trunk box half-height 0.057 m
+    w.close()
+
+
+def test_mujoco_without_back_emf_integrates_with_euler_as_the_implicit_integrator_would():
+    """Without the motor's damping MuJoCo steps with Euler (cheaper); implicitfast, which the
+    back-EMF needs, follows the same trajectory through a drop and a swinging gait."""
+    import mujoco
+
+    worlds = [_world("mujoco", 2), _world("mujoco", 2)]
+    assert worlds[0].model.opt.integrator == mujoco.mjtIntegrator.mjINT_EULER
+    worlds[1].model.opt.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
+    q, dq = np.zeros((2, 2, 12)), np.zeros((2, 2, 12))
+    for w in worlds:
+        _place(w, 0.45)
+    worst = 0.0
+    for t in range(int(round(1.0 / DT))):
+        target = robot.DEFAULT_JOINT_POS + 0.3 * np.sin(4 * np.pi * t * DT + np.arange(12))
+        for k, w in enumerate(worlds):
+            w.read_joints(q[k], dq[k])
+            w.apply_torques(np.clip(55.0 * (target - q[k]) - 2.0 * dq[k], -33.5, 33.5))
+            w.step()
+        worst = max(worst, float(np.abs(q[0] - q[1]).max()))
+    assert worst < 1e-5  # rad (measured 3e-7)
+    assert np.abs(_base(worlds[0]).base_pos[:, 2] - 0.45).max() > 0.1  # it did fall and land
+    assert _world("mujoco", 1, ActuatorConfig(name="a1_dc_motor", braking=True, curve_speed="end")
+                  ).model.opt.integrator == mujoco.mjtIntegrator.mjINT_IMPLICITFAST
+
+
 def _zero_gravity(w) -> None:
     if w.engine == "mujoco":
         w.model.opt.gravity[:] = 0.0

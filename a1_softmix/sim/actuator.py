@@ -99,6 +99,11 @@ class Actuator:
         self.joint_speed_clamp = float(clamp)
 
     @property
+    def back_emf(self) -> bool:
+        """Whether ``drive`` hands the engine a damping to integrate (curve_speed end)."""
+        return self.curve_speed == "end"
+
+    @property
     def peak_power(self) -> np.ndarray:
         """(12,) [W] the most mechanical power each motor can give: τ_sat ω_max / 4 on the
         curve (at half the no-load speed), τ_lim ω_max for a hard cap."""
@@ -124,7 +129,7 @@ class Actuator:
         """What the engine applies over one substep for commanded torque tau (n, 12) [N·m] at
         start speeds dq (n, 12) [rad/s]: (torque (n, 12) [N·m], damping (n, 12) [N·m·s/rad] or
         None). The joint's torque over the substep is torque - damping · ω_end."""
-        if self.curve_speed == "start":
+        if not self.back_emf:
             return self.apply(tau, dq), None
         sat, vmax, lim = self.saturation, self.velocity_limit, self.effort_limit
         lo, hi = self._bounds(dq)

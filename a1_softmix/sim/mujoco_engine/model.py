@@ -4,10 +4,13 @@ parser, a free trunk joint, and the paper's ground (plane, or heightfield from
 
 Contact choices (conf/env/default.yaml ``env.sim.mujoco`` names the measurement of each):
 - friction: PyBullet multiplies the two bodies' coefficients (toe 0.5 x ground 10 = 5),
-  MuJoCo takes the larger of the two geoms': every robot geom and the ground get the product;
+  MuJoCo would take the larger of two geoms': every robot-ground pair gets the product;
 - the elliptic friction cone: MuJoCo's pyramidal cone is about 50x softer at mu = 5;
 - contact time constant ``solref_timeconst``: 2 physics steps gives PyBullet's penetration.
-Robots collide with the ground only (contype 2, conaffinity 0; ground 0, 2), as in PyBullet.
+Robots collide with the ground only, as in PyBullet: one explicit contact pair per robot geom
+and ground part, and no other collision (every contype and conaffinity 0). The same contacts
+as contype/conaffinity filtering, bit for bit, without the broad phase over all 23 bodies
+(a step 20.0 -> 17.5 us; docs/speed.md, "MuJoCo").
 """
 
 from __future__ import annotations
@@ -23,8 +26,6 @@ from a1_softmix.sim.urdf import urdf_path
 
 import mujoco
 
-ROBOT_CONTYPE, ROBOT_CONAFFINITY = 2, 0
-GROUND_CONTYPE, GROUND_CONAFFINITY = 0, 2
 PYBULLET_LINK_FRICTION = 0.5  # PyBullet's lateral friction of every A1 link (the URDF sets none)
 HFIELD_BASE = 0.1  # depth of the heightfield's solid base below its lowest point [m]
 
@@ -46,11 +47,14 @@ def robot_spec() -> "mujoco.MjSpec":
     return spec
 
 
-def build_model(sim, terrain: terrain_mod.TerrainConfig, half_extent: float, armature: float):
+def build_model(sim, terrain: terrain_mod.TerrainConfig, half_extent: float, armature: float,
+                back_emf: bool = True):
     """MjModel of one A1 on the ground of ``terrain``, with the solver settings of ``sim.mujoco``.
 
     half_extent [m]: half the side of the square the robots spawn in; a heightfield covers it
     plus ``terrain.margin``. armature [kg·m²]: rotor inertia added to every leg joint.
+    back_emf: the actuator model damps the joints through ctrl (``Actuator.back_emf``), which
+    needs the implicit integrator.
     """
     mj = sim.mujoco
     spec = robot_spec()
@@ -58,22 +62,24 @@ def build_model(sim, terrain: terrain_mod.TerrainConfig, half_extent: float, arm
     opt.timestep = float(sim.dt)
     opt.cone = mujoco.mjtCone.mjCONE_ELLIPTIC if mj.cone == "elliptic" else mujoco.mjtCone.mjCONE_PYRAMIDAL
     opt.impratio = float(mj.impratio)
-    # implicitfast: the same as Euler when nothing is damped, and the motor's back-EMF
-    # (joint damping, sim/actuator.py) integrated implicitly when it is
-    opt.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
+    # implicitfast integrates the motor's back-EMF (a velocity gain, sim/actuator.py) implicitly.
+    # With nothing damped it computes what Euler does (positions within 1e-5 rad over 1 s,
+    # tests/test_engines.py) at 1.17 times the cost, so Euler then.
+    opt.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST if back_emf else mujoco.mjtIntegrator.mjINT_EULER
     opt.solver = mujoco.mjtSolver.mjSOL_NEWTON
     opt.iterations = int(mj.iterations)
     opt.gravity = [0.0, 0.0, -robot.GRAVITY]
     # no silent reset of a robot whose state blows up: the NaN reaches the batch's finite check
     opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_AUTORESET
+    # one A1 is one kinematic tree, so one constraint island: finding islands only costs time
+    # (a step 14.5 -> 13.4 us, the same trajectory bit for bit; docs/speed.md, "MuJoCo")
+    opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_ISLAND
     spec.visual.global_.fovy = 60.0  # PyBullet's camera (World.camera_image)
     mu = float(terrain.friction) * PYBULLET_LINK_FRICTION
     solref = [float(mj.solref_timeconst), 1.0]
-    for g in spec.geoms:
-        g.contype, g.conaffinity = ROBOT_CONTYPE, ROBOT_CONAFFINITY
-        g.condim = 3
-        g.friction = [mu, 0.0, 0.0]
-        g.solref = solref
+    robot_geoms = list(spec.geoms)
+    for k, g in enumerate(robot_geoms):
+        g.name = g.name or f"robot_geom_{k}"  # a pair names its geoms; the URDF's are unnamed
     for name in robot.JOINT_NAMES:
         j = spec.joint(name)
         j.armature = float(armature)
@@ -112,9 +118,11 @@ def build_model(sim, terrain: terrain_mod.TerrainConfig, half_extent: float, arm
                         userdata=((h - lo) / span).ravel(order="C").tolist())
         parts.append(world.add_geom(type=mujoco.mjtGeom.mjGEOM_HFIELD, hfieldname="ground_field",
                                     pos=[0.0, 0.0, lo], name="ground_field"))
-    for g in parts:
-        g.contype, g.conaffinity = GROUND_CONTYPE, GROUND_CONAFFINITY
-        g.condim = 3
-        g.friction = [mu, 0.0, 0.0]
-        g.solref = solref
+    for g in [*robot_geoms, *parts]:
+        g.contype, g.conaffinity = 0, 0
+    for ground in parts:
+        for g in robot_geoms:
+            # condim 3: sliding friction mu in both tangent directions, no torsion or rolling
+            spec.add_pair(geomname1=ground.name, geomname2=g.name, condim=3, friction=[mu, mu, 0.0, 0.0, 0.0],
+                          solref=solref)
     return spec.compile()

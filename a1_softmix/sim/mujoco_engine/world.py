@@ -35,7 +35,7 @@ class MujocoWorld:
     def __init__(self, global_ids, num_total, sim, terrain, actuator, spawn, half_extent):
         self.n = n = len(global_ids)
         self.spawn = spawn
-        self.model = m = build_model(sim, terrain, half_extent, actuator.armature)
+        self.model = m = build_model(sim, terrain, half_extent, actuator.armature, actuator.back_emf)
         self.scratch = mujoco.MjData(m)  # reads a robot's row when contacts are asked for
         # rollout's unchecked call takes one model per robot (the same one here) and one
         # MjData per thread (one: the pool's workers already take the cores)
