@@ -12,6 +12,7 @@ from experiments.plan import SEEDS
 
 from . import claims as C
 from .motor_physics import MOTOR_INTRO, motor_physics_markdown, motor_physics_rows
+from .sim_to_sim import trained_in_mujoco_markdown, trained_in_mujoco_rows
 from . import figures as F
 from . import legacy as L
 from . import marks
@@ -92,7 +93,8 @@ def build(runs_root: Path, out: Path, legacy_root: Path | None = None, scale: st
         (out / "motor_physics.md").write_text(
             "# The A1's motors as physics\n\n" + MOTOR_INTRO + "\n\n" + motor + f"\nMade by `{command}`.\n")
     write_readme(out, command, summaries, metrics, t3, t4, figures, claims, extra, prog_md, fw=fw, contact=stats4,
-                 scale=scale, motor=motor and motor_physics_markdown(motor_rows, table=False))
+                 scale=scale, motor=motor and motor_physics_markdown(motor_rows, table=False),
+                 trained=trained_in_mujoco_markdown(trained_in_mujoco_rows(runs_root, metrics)))
     if legacy_root is not None:
         wrote = L.write_into(out / "STATUS.md", L.legacy_markdown(L.legacy_table(load_metrics(legacy_root), metrics)))
         print(f"{'wrote' if wrote else 'skipped'} the legacy table of {out / 'STATUS.md'}"

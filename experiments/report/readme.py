@@ -262,7 +262,7 @@ def _sanity_line(metrics: pd.DataFrame) -> str:
 
 def write_readme(out: Path, command: str, summaries, metrics, t3, t4, figures: dict, claims,
                  extra: pd.DataFrame | None = None, progress_md: str | None = None, fw: pd.DataFrame | None = None,
-                 contact: dict | None = None, scale: str = "paper", motor: str = "") -> str:
+                 contact: dict | None = None, scale: str = "paper", motor: str = "", trained: str = "") -> str:
     """results/README.md on one page: the verdict and the claims table first, then Tables III
     and IV (one row per cell), the figures and the media; the detail sits in the files it links:
     the table .md files (per seed, sanity, commits), claims.md, sanity.md, progress.md, runs.md.
@@ -310,6 +310,15 @@ def write_readme(out: Path, command: str, summaries, metrics, t3, t4, figures: d
         if not check:
             lines += ["Which verdicts hold in both engines (claims 3 and 4 rest on training weights and"
                       " PyBullet traces, not recomputed):", "", claims_engines_markdown(claims, metrics)]
+    if trained:
+        lines += ["### The other way round: trained on MuJoCo", "",
+                  "Cells trained on MuJoCo under the tables' actuator, then evaluated on the protocol in MuJoCo"
+                  " and in PyBullet, MuJoCo → PyBullet; beside them the same cell trained on PyBullet (its"
+                  " PyBullet return, mean over seeds):", "", trained,
+                  "Trained with `python -m a1_softmix.train +task=<task> terrain=<terrain> controller=<c>"
+                  " env.sim.engine=mujoco` (paper scale, the seeds shown; not a make reproduce stage), evaluated"
+                  " with `python -m a1_softmix.evaluate` and the same overrides (eval/none) and with"
+                  " `checkpoint=<run>/seed<s>/policy.pt env.sim.engine=pybullet` (eval/none_pybullet).", ""]
     if motor:
         lines += ["## The A1's motors as physics", "", motor,
                   "Trained and evaluated by make reproduce's motor-physics stages (experiments/plan.py"

@@ -1,5 +1,7 @@
 """The sim-to-sim check: every policy and the MPC evaluated again in MuJoCo on the same
-protocol (eval/<tag>_mujoco beside eval/<tag>, docs/engines.md), set beside PyBullet.
+protocol (eval/<tag>_mujoco beside eval/<tag>, docs/engines.md), set beside PyBullet; and the
+other way round, cells trained on MuJoCo under the tables' actuator (<cell>_mujoco) evaluated in
+both engines, beside the same cell trained on PyBullet.
 
 ``engine_view`` turns the MuJoCo evaluations into a metrics frame shaped like PyBullet's
 (protocol ``none_mujoco`` read as ``none``), so the claims are computed on it with the same
@@ -7,15 +9,17 @@ functions as the paper tables' (claims.py)."""
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pandas as pd
 
-from a1_softmix.config import controller_trainable
+from a1_softmix.config import controller_trainable, run_name
 
 from . import claims as C
-from .runs import seed_values
+from .runs import parse_run_name, read_json, seed_values
 from .summary import short_verdict, verdict_word
-from .text import fmt, md_table
+from .text import fmt, md_table, short_commit
 
 ENGINE = "mujoco"
 # the cells of the tables and of the extra rows, with their protocols (ablations)
@@ -119,3 +123,54 @@ def claims_engines_markdown(claims: list[tuple], metrics: pd.DataFrame) -> str:
             "holds" if verdict_word(a) == verdict_word(b) else "changes")
         rows.append([f"({num}) {title}", a, b, same])
     return md_table(["claim", "PyBullet", "MuJoCo", "in both engines"], rows)
+
+
+def trained_in_mujoco_rows(runs_root: Path, metrics: pd.DataFrame) -> list[dict]:
+    """One dict per cell trained on MuJoCo under the tables' actuator (runs_root/<cell>_mujoco,
+    config.run_name), over its seeds evaluated in both engines: each FIGURES key's mean in MuJoCo
+    (eval/none) and in PyBullet (eval/none_pybullet), PyBullet's return over MuJoCo's, the
+    commits; and the same cell trained on PyBullet (``metrics``: its PyBullet return over seeds)."""
+    rows = []
+    for d in sorted(Path(runs_root).glob(f"*_{ENGINE}")):
+        key = parse_run_name(d.name[: -len(ENGINE) - 1])
+        if key is None or d.name != run_name(*key, engine=ENGINE):
+            continue
+        seeds, ev, trained = [], {"mujoco": [], "pybullet": []}, set()
+        for s in sorted(d.glob("seed*")):
+            mu, pb = (read_json(s / "eval" / tag / "metrics.json") for tag in ("none", "none_pybullet"))
+            if mu is not None and pb is not None and s.name[4:].isdigit():
+                seeds.append(int(s.name[4:]))
+                ev["mujoco"].append(mu)
+                ev["pybullet"].append(pb)
+                summary = read_json(s / "summary.json") or {}
+                trained.update(summary.get("commits_all_sessions") or [summary.get("commit") or ""])
+        if not seeds:
+            continue
+        row = {"task": key[0], "terrain": key[1], "controller": key[2], "seeds": seeds,
+               "train_commits": sorted(short_commit(c) for c in trained),
+               "commits": sorted({short_commit(m.get("commit") or "") for e in ev.values() for m in e})}
+        for _, k, _ in FIGURES:
+            for where, ms in ev.items():
+                row[f"{k}_{where}"] = _mean(pd.Series([m.get(k) for m in ms], dtype=float).dropna())
+        mu_r, pb_r = row["mean_return_mujoco"], row["mean_return_pybullet"]
+        row["return_ratio"] = pb_r / mu_r if mu_r and np.isfinite(mu_r) else float("nan")
+        tables = seed_values(metrics, *key, "mean_return") if not metrics.empty else pd.Series(dtype=float)
+        row["tables_return"], row["tables_seeds"] = _mean(tables), len(tables)
+        rows.append(row)
+    return rows
+
+
+def trained_in_mujoco_markdown(rows: list[dict]) -> str:
+    """The other-way-round table: per cell trained on MuJoCo, MuJoCo → PyBullet for return, falls
+    and real speed, PyBullet's return over MuJoCo's, and the cell trained on PyBullet; '' if none."""
+    if not rows:
+        return ""
+    body = []
+    for r in rows:
+        n, k = len(r["seeds"]), r["tables_seeds"]
+        cells = [f"{fmt(r[f'{key}_mujoco'], d)} → {fmt(r[f'{key}_pybullet'], d)}" for _, key, d in FIGURES]
+        body.append([f"{r['task']}/{r['terrain']}/{r['controller']}", f"{n} seed{'s' if n != 1 else ''}", *cells,
+                     fmt(r["return_ratio"], 2), f"{fmt(r['tables_return'], 2)} ({k} seed{'s' if k != 1 else ''})",
+                     ", ".join(r["train_commits"]), ", ".join(r["commits"])])
+    return md_table(["cell trained on MuJoCo", "seeds", *[c for c, _, _ in FIGURES], "return PyBullet/MuJoCo",
+                     "return trained on PyBullet", "training commits", "evaluation commits"], body)

@@ -153,3 +153,28 @@ def test_a_motor_physics_runs_training_command_names_its_physics_even_from_an_ol
     assert training_command({"command": want, "setup": setup}) == want  # written once, not twice
     assert other_physics("pybullet", "a1_motor") == {}
     assert other_physics("pybullet", "a1_dc_motor") == {"actuator": "a1_dc_motor"}
+
+
+def test_a_cell_trained_on_mujoco_is_set_beside_its_pybullet_evaluation_and_the_cell_trained_on_pybullet(tmp_path):
+    _eval(tmp_path, "velocity_flat_proposed", 1, "none", mean_return=58.0)  # the tables' cell, 2 seeds
+    _eval(tmp_path, "velocity_flat_proposed", 2, "none", mean_return=56.0)
+    run = "velocity_flat_proposed_mujoco"
+    _eval(tmp_path, run, 1, "none", mean_return=57.0, fall_rate=0.0, commit="1111111aaaa")
+    _eval(tmp_path, run, 1, "none_pybullet", mean_return=51.3, fall_rate=0.25, commit="1111111aaaa")
+    (tmp_path / run / "seed1" / "summary.json").write_text(json.dumps({"commits_all_sessions": ["2222222bbbb"]}))
+    _eval(tmp_path, run, 2, "none", mean_return=99.0)  # seed 2 not yet evaluated in PyBullet: left out
+    _eval(tmp_path, "dash_flat_proposed_mujoco_a1_dc_motor", 1, "none")  # other physics: not this table
+    _eval(tmp_path, "dash_flat_proposed_mujoco_a1_dc_motor", 1, "none_pybullet")
+    m = load_metrics(tmp_path)
+    rows = S.trained_in_mujoco_rows(tmp_path, m)
+    assert len(rows) == 1
+    r = rows[0]
+    assert (r["task"], r["terrain"], r["controller"], r["seeds"]) == ("velocity", "flat", "proposed", [1])
+    assert (r["mean_return_mujoco"], r["mean_return_pybullet"]) == (57.0, 51.3)
+    assert r["return_ratio"] == pytest.approx(0.9)
+    assert (r["tables_return"], r["tables_seeds"]) == (57.0, 2)
+    assert (r["train_commits"], r["commits"]) == (["2222222"], ["1111111"])
+    md = S.trained_in_mujoco_markdown(rows)
+    assert "| velocity/flat/proposed | 1 seed | 57.00 → 51.30 | 0.00 → 0.25 |" in md
+    assert "| 0.90 | 57.00 (2 seeds) | 2222222 | 1111111 |" in md
+    assert S.trained_in_mujoco_markdown([]) == ""
