@@ -17,7 +17,7 @@ import pandas as pd
 from a1_softmix.config import controller_trainable, run_name
 
 from . import claims as C
-from .runs import parse_run_name, read_json, seed_values
+from .runs import parse_run_name, read_json, sanity_of, seed_values
 from .summary import short_verdict, verdict_word
 from .text import fmt, md_table, short_commit
 
@@ -152,6 +152,8 @@ def trained_in_mujoco_rows(runs_root: Path, metrics: pd.DataFrame) -> list[dict]
         for _, k, _ in FIGURES:
             for where, ms in ev.items():
                 row[f"{k}_{where}"] = _mean(pd.Series([m.get(k) for m in ms], dtype=float).dropna())
+        for where, ms in ev.items():  # every bound any seed's evaluation breaks (report/runs.sanity_of)
+            row[f"sanity_{where}"] = list(dict.fromkeys(b for m in ms for b in sanity_of(m)[1]))
         mu_r, pb_r = row["mean_return_mujoco"], row["mean_return_pybullet"]
         row["return_ratio"] = pb_r / mu_r if mu_r and np.isfinite(mu_r) else float("nan")
         tables = seed_values(metrics, *key, "mean_return") if not metrics.empty else pd.Series(dtype=float)
@@ -171,6 +173,8 @@ def trained_in_mujoco_markdown(rows: list[dict]) -> str:
         cells = [f"{fmt(r[f'{key}_mujoco'], d)} → {fmt(r[f'{key}_pybullet'], d)}" for _, key, d in FIGURES]
         body.append([f"{r['task']}/{r['terrain']}/{r['controller']}", f"{n} seed{'s' if n != 1 else ''}", *cells,
                      fmt(r["return_ratio"], 2), f"{fmt(r['tables_return'], 2)} ({k} seed{'s' if k != 1 else ''})",
+                     " → ".join(", ".join(r[f"sanity_{w}"]) or "none" for w in ("mujoco", "pybullet")),
                      ", ".join(r["train_commits"]), ", ".join(r["commits"])])
     return md_table(["cell trained on MuJoCo", "seeds", *[c for c, _, _ in FIGURES], "return PyBullet/MuJoCo",
-                     "return trained on PyBullet", "training commits", "evaluation commits"], body)
+                     "return trained on PyBullet", "sanity bounds broken", "training commits", "evaluation commits"],
+                    body)

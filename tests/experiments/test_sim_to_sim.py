@@ -160,7 +160,8 @@ def test_a_cell_trained_on_mujoco_is_set_beside_its_pybullet_evaluation_and_the_
     _eval(tmp_path, "velocity_flat_proposed", 2, "none", mean_return=56.0)
     run = "velocity_flat_proposed_mujoco"
     _eval(tmp_path, run, 1, "none", mean_return=57.0, fall_rate=0.0, commit="1111111aaaa")
-    _eval(tmp_path, run, 1, "none_pybullet", mean_return=51.3, fall_rate=0.25, commit="1111111aaaa")
+    _eval(tmp_path, run, 1, "none_pybullet", mean_return=51.3, fall_rate=0.25, commit="1111111aaaa",
+          sanity_violations=["motor_work_off_curve_share"])
     (tmp_path / run / "seed1" / "summary.json").write_text(json.dumps({"commits_all_sessions": ["2222222bbbb"]}))
     _eval(tmp_path, run, 2, "none", mean_return=99.0)  # seed 2 not yet evaluated in PyBullet: left out
     _eval(tmp_path, "dash_flat_proposed_mujoco_a1_dc_motor", 1, "none")  # other physics: not this table
@@ -176,5 +177,6 @@ def test_a_cell_trained_on_mujoco_is_set_beside_its_pybullet_evaluation_and_the_
     assert (r["train_commits"], r["commits"]) == (["2222222"], ["1111111"])
     md = S.trained_in_mujoco_markdown(rows)
     assert "| velocity/flat/proposed | 1 seed | 57.00 → 51.30 | 0.00 → 0.25 |" in md
-    assert "| 0.90 | 57.00 (2 seeds) | 2222222 | 1111111 |" in md
+    assert (r["sanity_mujoco"], r["sanity_pybullet"]) == ([], ["motor_work_off_curve_share"])
+    assert "| 0.90 | 57.00 (2 seeds) | none → motor_work_off_curve_share | 2222222 | 1111111 |" in md
     assert S.trained_in_mujoco_markdown([]) == ""
