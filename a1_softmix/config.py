@@ -101,6 +101,11 @@ def other_physics(engine: str = "pybullet", actuator: str = "a1_motor") -> dict[
     return {k: v for k, v in given.items() if v != TABLES_PHYSICS[k]}
 
 
+def override_args(overrides: dict[str, str]) -> str:
+    """' key=value' for each override, as a command line spells them (after a space)."""
+    return "".join(f" {k}={v}" for k, v in overrides.items())
+
+
 def run_name(task: str, terrain: str, controller: str, engine: str = "pybullet", actuator: str = "a1_motor") -> str:
     """A training run's directory name: <task>_<terrain>_<controller>, and _<engine> and/or
     _<actuator> where it was trained on other physics than the tables' (PyBullet, a1_motor)."""

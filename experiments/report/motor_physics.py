@@ -9,7 +9,7 @@ from pathlib import Path
 
 import pandas as pd
 
-from a1_softmix.config import other_physics, run_name
+from a1_softmix.config import other_physics, override_args, run_name
 from experiments import plan
 
 from .runs import checkpoint_iteration, read_json, sanity_of
@@ -86,7 +86,7 @@ def training_command(summary: dict) -> str:
     setup = summary.get("setup") or {}
     physics = other_physics(setup.get("env.sim.engine", "pybullet"), setup.get("actuator", "a1_motor"))
     cmd = summary["command"]
-    return cmd + "".join(f" {k}={v}" for k, v in physics.items() if f" {k}=" not in cmd)
+    return cmd + override_args({k: v for k, v in physics.items() if f" {k}=" not in cmd})
 
 
 def dash_ratio(rows: list[dict], where: str) -> float | None:
