@@ -6,6 +6,11 @@ a checkpoint's name and says "no space left on device" with the path when the di
 ``read`` refuses a file that does not load or holds a non-finite number, so that a damaged
 checkpoint is found at resume and not later inside the PPO update; ``newest_readable`` is
 the resume's fallback past damaged files.
+
+A checkpoint is data: every read is ``torch.load(weights_only=True)`` (``load``), which builds
+tensors, containers and numbers and nothing else, with SAFE_GLOBALS allowed beyond those. A file
+that asks for any other type or function (a pickled object's ``__reduce__``, say) is refused as
+UnsafeCheckpointError, naming the file and what it asked for; nothing in it runs.
 """
 
 from __future__ import annotations
@@ -13,6 +18,7 @@ from __future__ import annotations
 import contextlib
 import errno
 import os
+import pickle
 import re
 from pathlib import Path
 
@@ -22,10 +28,34 @@ from a1_softmix.errors import RunError
 
 CKPT = re.compile(r"model_(\d+)\.pt$")
 STATE_KEYS = ("actor_state_dict", "critic_state_dict", "optimizer_state_dict")
+# Globals a checkpoint of this project may need beyond weights_only's tensors, dicts, lists,
+# strings and numbers. Listed from every .pt that torch.load reads in results/ and tests/
+# (torch.serialization.get_unsafe_globals_in_checkpoint: none asks for one), and from the
+# checkpoints a training writes now (tests/test_checkpoints.py keeps that so).
+SAFE_GLOBALS: tuple = ()
+_GLOBAL = re.compile(r"GLOBAL ([\w.]+)")
 
 
 class CheckpointError(RunError):
     """A checkpoint that could not be written or read; the message names the file."""
+
+
+class UnsafeCheckpointError(CheckpointError):
+    """A file that asks the unpickler for a type or function outside weights_only's and SAFE_GLOBALS."""
+
+
+def load(path: Path | str):
+    """``torch.load(path, weights_only=True)`` on the CPU with SAFE_GLOBALS allowed;
+    UnsafeCheckpointError naming the file and the global it asked for (nothing in it ran)."""
+    path = Path(path)
+    try:
+        with torch.serialization.safe_globals(list(SAFE_GLOBALS)):
+            return torch.load(path, weights_only=True, map_location="cpu")
+    except pickle.UnpicklingError as e:
+        m = _GLOBAL.search(str(e))
+        asked = m.group(1) if m else str(e).strip().splitlines()[-1][:120]
+        raise UnsafeCheckpointError(f"{path}: refused: it asks to load {asked}, which no checkpoint of this project "
+                                    f"holds (read as data, weights_only=True; nothing in it ran)") from None
 
 
 def checkpoints(run_dir: Path) -> list[tuple[int, Path]]:
@@ -78,9 +108,11 @@ def read(path: Path | str) -> dict:
     rsl-rl's keys, or holds a NaN or infinite number in any network or optimizer tensor."""
     path = Path(path)
     try:
-        saved = torch.load(path, weights_only=False, map_location="cpu")
+        saved = load(path)
         int(saved["iter"])
         states = [saved[k] for k in STATE_KEYS]
+    except UnsafeCheckpointError:
+        raise
     except Exception as e:  # noqa: BLE001 - any unreadable file is the same error
         raise CheckpointError(f"{path} is not a readable rsl-rl checkpoint ({type(e).__name__})") from None
     for key, state in zip(STATE_KEYS, states):
@@ -108,11 +140,14 @@ def _first_nonfinite(obj, name: str = "") -> str | None:
 
 def newest_readable(run_dir: Path) -> tuple[Path | None, dict | None, list[str]]:
     """The newest model_<it>.pt in run_dir that ``read`` accepts, its contents, and one
-    "<name> (<why>)" per newer checkpoint skipped on the way (newest first)."""
+    "<name> (<why>)" per newer checkpoint skipped on the way (newest first). A damaged file is
+    skipped; an unsafe one (UnsafeCheckpointError) stops the search: someone put it there."""
     skipped = []
     for _, p in reversed(checkpoints(run_dir)):
         try:
             return p, read(p), skipped
+        except UnsafeCheckpointError:
+            raise
         except CheckpointError as e:
             skipped.append(f"{p.name} ({str(e).split(str(p), 1)[-1].strip()})")
     return None, None, skipped

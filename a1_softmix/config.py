@@ -31,6 +31,7 @@ BYTES_PER_ROBOT = 6 * 2**20
 MAX_ITERATIONS = 10**7  # 2000 is the paper's; beyond this a typo, not a plan
 MAX_DT = 0.02  # physics step [s]: 4x legged_gym's 5 ms; past it contacts explode
 MAX_DECIMATION = 100
+EXPORTS = ("jit", "onnx")  # train.export's formats
 
 
 def max_robots() -> int:
@@ -57,7 +58,9 @@ class TrainConfig:
     save_interval: int = 50
     torch_threads: int = 2
     weights_every_steps: int = 100  # weight means to weights.csv every this many env steps
-    export: str = "jit"  # jit | onnx | none
+    # exported at the end: jit -> policy.pt (TorchScript), onnx -> policy.onnx (checked against
+    # the actor by onnxruntime: a1_softmix.onnx_policy); [] exports nothing
+    export: list = field(default_factory=lambda: ["jit", "onnx"])
     algorithm: dict = field(default_factory=dict)  # rsl-rl PPO arguments
     actor: dict = field(default_factory=dict)
     critic: dict = field(default_factory=dict)
@@ -239,8 +242,10 @@ def validate(cfg, num_envs: int | None = None) -> None:
     for key, seed in (("seed", cfg.seed), ("eval.seed", cfg.eval.seed)):
         if not 0 <= seed < 2**32:  # numpy's seed range
             raise ConfigError(f"{key}={seed}: must be in [0, 2**32)")
-    if cfg.train.export not in ("jit", "onnx", "none"):
-        raise ConfigError(f"train.export={cfg.train.export!r}: allowed: jit, onnx, none")
+    bad = [e for e in cfg.train.export if e not in EXPORTS]
+    if bad:
+        raise ConfigError(f"train.export={list(cfg.train.export)}: {bad[0]!r} is no format; allowed: a list of "
+                          f"{', '.join(EXPORTS)} (train.export=[] for none)")
     if cfg.ablation not in ABLATIONS:
         raise ConfigError(f"ablation={cfg.ablation!r} is not allowed; allowed: {', '.join(ABLATIONS)}")
     terrain_mod.check(cfg.terrain)

@@ -5,8 +5,10 @@ eval.num_envs robots x one episode each (20 s unless it ends early), determinist
 actions, commands drawn per robot from eval.seed (independent of training's seed),
 the terrain's fixed seed. With no checkpoint, a trainable controller uses the
 exported policy of its training run (same scale, task, terrain, controller, seed).
-Outputs (runs/<scale>/<run>/seed<seed>/eval/<tag>, ``eval_tag``): metrics.json, episodes.csv,
-traces.csv (per robot and step: weights, foot contacts, body velocity, air time).
+Outputs (runs/<scale>/<run>/seed<seed>/eval/<tag>, ``eval_tag``; ``hydra.run.dir=<dir>`` puts
+them there instead, ``output_dir``): metrics.json, episodes.csv, traces.csv (per robot and
+step: weights, foot contacts, body velocity, air time). The policy may be a policy.pt
+(TorchScript), a model_<it>.pt (read as data) or a policy.onnx (onnxruntime).
 """
 
 from __future__ import annotations
@@ -70,10 +72,20 @@ def eval_tag(cfg, trained_engine: str | None = None, ckpt_suffix: str = "") -> s
     return tag + ckpt_suffix
 
 
+def _file_part(path: Path) -> str:
+    """A policy file's name in an eval folder: its stem, and its format where it is not .pt
+    (``model_39``, ``policy_onnx``)."""
+    return path.stem if path.suffix == ".pt" else f"{path.stem}_{path.suffix.lstrip('.')}"
+
+
+def _path_hash(path: Path) -> str:
+    return hashlib.sha1(str(Path(path).resolve()).encode()).hexdigest()[:8]
+
+
 def checkpoint_suffix(cfg, ckpt: Path | None, trained_engine: str | None = None) -> str:
-    """"" for the run's own exported policy (or none), ``_<stem>`` for another file of the
-    run's directory (``_model_39``), ``_ckpt-<stem>-<8 hex of its absolute path>`` for a
-    file from anywhere else."""
+    """"" for the run's own exported policy.pt (or none), ``_<file>`` for another file of
+    the run's directory (``_model_39``, ``_policy_onnx``), ``_ckpt-<file>-<8 hex of its
+    absolute path>`` for a file of another run's directory (``_file_part``)."""
     if ckpt is None:
         return ""
     own = default_checkpoint(cfg, trained_engine).resolve()
@@ -81,8 +93,26 @@ def checkpoint_suffix(cfg, ckpt: Path | None, trained_engine: str | None = None)
     if c == own:
         return ""
     if c.parent == own.parent:
-        return f"_{c.stem}"
-    return f"_ckpt-{c.stem}-{hashlib.sha1(str(c).encode()).hexdigest()[:8]}"
+        return f"_{_file_part(c)}"
+    return f"_ckpt-{_file_part(c)}-{_path_hash(c)}"
+
+
+def output_dir(cfg, ckpt: Path | None, saved, trained_engine: str | None) -> Path:
+    """Where an evaluation writes. ``hydra.run.dir=<dir>`` on the command line decides it, as
+    in every Hydra app. Otherwise: a policy file with no training config beside it (a
+    download, a colleague's file) gets a folder of its own,
+    runs/<scale>/checkpoints/<cell>/<file>-<8 hex of its path>/eval/<tag>; any other goes
+    to the eval/<tag> of the run directory its config names (the training run's own)."""
+    from hydra.core.hydra_config import HydraConfig
+
+    hc = HydraConfig.get()
+    if any(o.split("=", 1)[0].lstrip("+") == "hydra.run.dir" for o in hc.overrides.hydra):
+        return Path(hc.runtime.output_dir)
+    run = default_checkpoint(cfg, trained_engine).parent
+    if ckpt is not None and saved is None:
+        own = Path("runs") / cfg.scale / "checkpoints" / run.parent.name / f"{_file_part(Path(ckpt))}-{_path_hash(ckpt)}"
+        return own / "eval" / eval_tag(cfg, trained_engine)
+    return run / "eval" / eval_tag(cfg, trained_engine, checkpoint_suffix(cfg, ckpt, trained_engine))
 
 
 def saved_config(ckpt: Path):
@@ -280,7 +310,7 @@ def main(cfg) -> dict:
     validate(cfg, num_envs=cfg.eval.num_envs)
     stack = stack_layout(cfg.controller)
     # a controller with nothing trained (the MPC) has its runs under the tables' engine
-    policy, ckpt, trained_engine = None, None, physics_setup.LEGACY["env.sim.engine"]
+    policy, ckpt, saved, trained_engine = None, None, None, physics_setup.LEGACY["env.sim.engine"]
     if stack.action_dim > 0:
         trained_engine = None
         ckpt = Path(cfg.checkpoint) if cfg.checkpoint else default_run_checkpoint(cfg)
@@ -290,8 +320,7 @@ def main(cfg) -> dict:
             trained_engine = physics_setup.of_config(saved)["env.sim.engine"]
         actor_cfg = OmegaConf.to_container(cfg.train.actor, resolve=True)
         policy = load_policy(ckpt, OBS_DIM, stack.action_dim, actor_cfg)
-    run = default_checkpoint(cfg, trained_engine).parent
-    out_dir = run / "eval" / eval_tag(cfg, trained_engine, checkpoint_suffix(cfg, ckpt, trained_engine))
+    out_dir = output_dir(cfg, ckpt, saved, trained_engine)
     done = out_dir / "metrics.json"
     key = fingerprint(cfg, ckpt)
     if done.exists() and not cfg.eval.redo and json.loads(done.read_text()).get("fingerprint") == key:

@@ -107,8 +107,13 @@ class Runner(OnPolicyRunner):
         checkpoints.write(path, saved)
         self.logger.save_model(path, it)
 
-    def load(self, path: str, *args, **kwargs) -> dict:
-        infos = super().load(path, *args, **kwargs) or {}
+    def load(self, path: str, load_cfg: dict | None = None, strict: bool = True, map_location=None) -> dict:
+        """rsl-rl's OnPolicyRunner.load, on the file as checkpoints.read accepts it: rsl-rl
+        5.5.1's own load unpickles with weights_only=False, so it never sees the path."""
+        loaded = checkpoints.read(path)
+        if self.alg.load(loaded, load_cfg, strict):
+            self.current_learning_iteration = loaded["iter"]
+        infos = loaded.get("infos") or {}
         self.wall_s_before = float(infos.get("wall_s_total", 0.0))
         self.commits = list(infos.get("commits", [])) + self.commits
         episodes = infos.get("episode_stats") or {}  # absent in checkpoints written before it was kept

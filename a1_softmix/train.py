@@ -74,7 +74,10 @@ def resolve_resume(cfg, run_dir: Path) -> tuple[Path | None, dict | None]:
             if r == "auto":
                 return None, None
             raise ConfigError(f"resume=true: no model_<it>.pt to resume in {run_dir}")
-        path, saved, skipped = newest_readable(run_dir)
+        try:
+            path, saved, skipped = newest_readable(run_dir)
+        except CheckpointError as e:  # an unsafe file: refused, not skipped
+            raise ConfigError(f"resume={r}: {e}") from None
         if path is None:
             raise ConfigError(f"resume={r}: no checkpoint in {run_dir} reads: {'; '.join(skipped)}; "
                               f"move them away or start over with resume=false")
@@ -183,14 +186,37 @@ def train(cfg, run_dir: Path, ckpt: Path | None) -> dict:
             runner.close_log()
             raise
         wall = time.time() - t0
-        if cfg.train.export == "jit":
+        if "jit" in cfg.train.export:
             runner.export_policy_to_jit(str(run_dir), "policy.pt")
-        elif cfg.train.export == "onnx":
-            runner.export_policy_to_onnx(str(run_dir), "policy.onnx")
+        if "onnx" in cfg.train.export:
+            export_onnx(runner, run_dir / "policy.onnx", spec)
         summary = summarize(cfg, run_dir, runner, wall)
     finally:
         env.close()
     return summary
+
+
+def export_onnx(runner, path: Path, spec) -> Path:
+    """policy.onnx of the trained actor, with its observation and action layout, checked by
+    onnxruntime against the actor on the last rollout's observations (or, for a run whose
+    last iteration was trained in an earlier session, the env's first ones); ExportError
+    (the training exits non-zero) when they differ by more than onnx_policy.ATOL."""
+    from tensordict import TensorDict
+
+    from a1_softmix import observations, onnx_policy
+
+    actor = runner.alg.get_policy().eval()
+    storage = getattr(runner.alg, "storage", None)
+    recorded = storage.observations["policy"].reshape(-1, observations.OBS_DIM) if storage is not None else None
+    if recorded is None or not recorded.abs().sum():
+        recorded = runner.env.get_observations()["policy"]
+    idx = torch.randperm(len(recorded), generator=torch.Generator().manual_seed(0))[:1024]
+    obs = recorded[idx].numpy()
+    meta = onnx_policy.layout_metadata(observations.layout(), stack_layout(spec.controller).parts)
+    onnx_policy.export(actor, path, meta)
+    err = onnx_policy.check(path, lambda x: actor(TensorDict({"policy": x}, batch_size=[x.shape[0]])), obs)
+    print(f"exported {path}: onnxruntime matches the actor to {err:.1e} on {len(obs)} recorded observations")
+    return path
 
 
 def action_std(actor_state: dict) -> float | None:

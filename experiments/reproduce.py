@@ -128,7 +128,7 @@ def stages(scale: str, out: Path) -> list[Stage]:
 
 def collect(runs: Path, out: Path) -> None:
     """Copy what a reader needs (no logs, no checkpoints) from runs/ into out/runs/."""
-    keep = ("summary.json", "weights.csv", "training.csv", "policy.pt")
+    keep = ("summary.json", "weights.csv", "training.csv", "policy.pt", "policy.onnx")
     for run in sorted(runs.glob("*/seed*")):
         name = parse_run_name(run.parent.name)
         if not (run / "summary.json").exists() and (name is None or controller_trainable(name[2])):

@@ -38,13 +38,13 @@ def resume_note(run: Path, ckpt: Path, runs: Path) -> str:
     overrides = run / ".hydra" / "overrides.yaml"
     args = ([ln[2:].strip() for ln in overrides.read_text().splitlines() if ln.startswith("- ")]
             if overrides.exists() else ["<the training's overrides: see config.yaml>"])
-    try:  # a checkpoint of a1_softmix.runner (torch only when there is one to read)
-        import torch
+    try:  # a checkpoint of a1_softmix.runner, read as data (torch only when there is one to read)
+        from a1_softmix import checkpoints
 
-        infos = torch.load(ckpt, map_location="cpu", weights_only=False).get("infos") or {}
+        infos = checkpoints.load(ckpt).get("infos") or {}
         commits = ", ".join(c[:7] for c in infos.get("commits", [])) or "not recorded"
-    except Exception:  # noqa: BLE001  (not a torch file: say so, keep the stash)
-        commits = "unknown (the checkpoint could not be read)"
+    except Exception as e:  # noqa: BLE001  (not a torch file, or an unsafe one: say so, keep the stash)
+        commits = f"unknown (the checkpoint could not be read: {str(e).splitlines()[0][:160]})"
     it = ckpt.stem.split("_")[1]
     dst = f"{runs.as_posix()}/{name}"
     return (f"# {name} at iteration {it}\n\n"

@@ -85,3 +85,22 @@ def cfg_factory():
 @pytest.fixture
 def spec_factory():
     return make_spec
+
+
+class Payload:
+    """Unpickling this runs ``open(marker, "w")``: a stand-in for any code a shared file could run."""
+
+    def __init__(self, marker: Path):
+        self.marker = str(marker)
+
+    def __reduce__(self):
+        return (open, (self.marker, "w"))
+
+
+def crafted_checkpoint(path: Path, marker: Path, it: int = 5) -> Path:
+    """An rsl-rl checkpoint with every key a real one has, whose ``infos`` carries a Payload."""
+    import torch
+
+    torch.save({"actor_state_dict": {}, "critic_state_dict": {}, "optimizer_state_dict": {}, "iter": it,
+                "infos": {"note": Payload(marker)}}, path)
+    return path

@@ -10,8 +10,6 @@ from collections import deque
 import pytest
 import torch
 
-from rsl_rl.runners import OnPolicyRunner
-
 from a1_softmix.checkpoints import checkpoints
 from a1_softmix.interrupts import ignore_signal, interrupt_once
 from a1_softmix.runner import Runner
@@ -21,8 +19,12 @@ class _Alg:
     def __init__(self):
         self.w = torch.arange(4.0)
 
-    def save(self):
-        return {"model_state_dict": {"w": self.w}}  # live tensors, as rsl-rl's state_dict()
+    def save(self):  # live tensors, as rsl-rl's state_dict(), under rsl-rl's keys
+        return {"actor_state_dict": {"w": self.w}, "critic_state_dict": {}, "optimizer_state_dict": {}}
+
+    def load(self, loaded, load_cfg, strict):  # rsl-rl's PPO.load: True = take the iteration too
+        self.w = loaded["actor_state_dict"]["w"]
+        return True
 
 
 class _Logger:
@@ -47,7 +49,7 @@ def test_a_save_round_trips_with_wall_time_and_commits(tmp_path):
     r = _runner(7)
     r.save(str(tmp_path / "model_7.pt"))
     assert r.logger.saved == [(str(tmp_path / "model_7.pt"), 7)]  # the final name, not the temp one
-    saved = torch.load(tmp_path / "model_7.pt", weights_only=False)
+    saved = torch.load(tmp_path / "model_7.pt", weights_only=True)
     assert saved["iter"] == 7 and saved["infos"]["commits"] == ["abc1234"]
     assert 12.5 <= saved["infos"]["wall_s_total"] <= 12.5 + (time.time() - r._t0)  # earlier sessions + this one
     assert [p.name for p in tmp_path.iterdir()] == ["model_7.pt"]
@@ -98,9 +100,9 @@ def test_an_interrupt_saves_the_last_finished_iteration_under_its_own_number(tmp
     r.current_learning_iteration = 8
     path = r.save_last_done(tmp_path)
     assert path == tmp_path / "model_7.pt"
-    saved = torch.load(path, weights_only=False)
+    saved = torch.load(path, weights_only=True)
     assert saved["iter"] == 7
-    assert saved["model_state_dict"]["w"].tolist() == [0.0, 1.0, 2.0, 3.0]
+    assert saved["actor_state_dict"]["w"].tolist() == [0.0, 1.0, 2.0, 3.0]
 
 
 def test_an_interrupt_before_any_iteration_finished_saves_nothing(tmp_path):
@@ -108,7 +110,7 @@ def test_an_interrupt_before_any_iteration_finished_saves_nothing(tmp_path):
     assert list(tmp_path.iterdir()) == []
 
 
-def test_a_resume_keeps_the_last_hundred_episodes_of_the_iteration_it_resumes(tmp_path, monkeypatch):
+def test_a_resume_keeps_the_last_hundred_episodes_of_the_iteration_it_resumes(tmp_path):
     """A resume resets every robot, so its first finished episodes are early falls: the logged
     mean (and final_mean_reward) must still average the 100 episodes before the interrupt."""
     r = _runner(6)
@@ -118,7 +120,6 @@ def test_a_resume_keeps_the_last_hundred_episodes_of_the_iteration_it_resumes(tm
     r.logger.rewbuffer.append(1.0)  # an episode of iteration 8, which is redone on resume
     path = r.save_last_done(tmp_path)
 
-    monkeypatch.setattr(OnPolicyRunner, "load", lambda self, p, *a, **k: torch.load(p, weights_only=False)["infos"])
     resumed = _runner(0)
     resumed.load(str(path))
     assert list(resumed.logger.rewbuffer) == [50.0] * 99 + [48.0]
@@ -127,13 +128,12 @@ def test_a_resume_keeps_the_last_hundred_episodes_of_the_iteration_it_resumes(tm
     assert sum(resumed.logger.rewbuffer) / 100 == pytest.approx((98 * 50.0 + 48.0 + 2.0) / 100)
 
 
-def test_a_checkpoint_without_episode_stats_still_resumes(tmp_path, monkeypatch):
+def test_a_checkpoint_without_episode_stats_still_resumes(tmp_path):
     r = _runner(3)
     r.save(str(tmp_path / "model_3.pt"))
-    saved = torch.load(tmp_path / "model_3.pt", weights_only=False)
+    saved = torch.load(tmp_path / "model_3.pt", weights_only=True)
     del saved["infos"]["episode_stats"]  # as written before they were kept
     torch.save(saved, tmp_path / "model_3.pt")
-    monkeypatch.setattr(OnPolicyRunner, "load", lambda self, p, *a, **k: torch.load(p, weights_only=False)["infos"])
     resumed = _runner(0)
     resumed.load(str(tmp_path / "model_3.pt"))
     assert len(resumed.logger.rewbuffer) == 0 and resumed.wall_s_before >= 12.5

@@ -30,7 +30,15 @@ def _run_dir(cwd: Path, name="velocity_flat_proposed") -> Path:
 def test_train_writes_checkpoints_policy_weights_and_summary(trained):
     d = _run_dir(trained)
     assert (d / "model_0.pt").exists() and (d / "model_1.pt").exists()
-    assert (d / "policy.pt").exists()
+    assert (d / "policy.pt").exists() and (d / "policy.onnx").exists()
+    assert not [p.name for p in d.iterdir() if p.name.startswith("policy.onnx") and p.name != "policy.onnx"]  # one file
+    from a1_softmix import onnx_policy
+    from a1_softmix.observations import OBS_DIM
+
+    meta = onnx_policy.metadata(d / "policy.onnx")
+    assert meta["obs_dim"] == OBS_DIM == sum(n for _, n in meta["observation"])
+    assert meta["action_dim"] == 38 and [k for k, _ in meta["action"]] == [
+        "joint_position", "ik", "torque", "logits/joint_position", "logits/torque"]
     assert (d / ".hydra" / "config.yaml").exists()
     assert list(d.glob("events.out.tfevents*"))
     import pandas as pd
@@ -158,7 +166,9 @@ def test_evaluating_a_standing_robot_scores_the_hand_computed_return_of_a_missed
     r = run_module("a1_softmix.evaluate", "+task=velocity", "controller=joint_pd", *SMOKE, f"checkpoint={standing_policy}",
                    "eval.command=[0.5,0.0,0.0]", "eval.episode_s=2.0", "eval.traces=false", cwd=tmp_path)
     assert r.returncode == 0, r.stderr[-2000:]
-    m = json.loads(next(tmp_path.glob("runs/smoke/velocity_flat_joint_pd/seed1/eval/*/metrics.json")).read_text())
+    # a policy file with no training config beside it evaluates into a folder of its own
+    m = json.loads(next(tmp_path.glob("runs/smoke/checkpoints/velocity_flat_joint_pd/stand-*/eval/*/metrics.json")).read_text())
+    assert not (tmp_path / "runs/smoke/velocity_flat_joint_pd").exists()
     assert m["fall_rate"] == 0.0 and abs(m["mean_vx"]) < 0.05
     assert m["vx_rmse"] == pytest.approx(0.5, abs=0.05)
     assert m["mean_return"] == pytest.approx(2.0 * (2.0 * np.exp(-0.25 / 0.4) + 1.0), rel=0.05)  # 4.14
@@ -269,7 +279,7 @@ def test_bad_training_input_ends_in_one_stderr_line_before_any_work(tmp_path, ke
 def test_evaluate_with_a_missing_or_broken_checkpoint_fails_in_one_line(tmp_path):
     broken = tmp_path / "broken.pt"
     broken.write_bytes(b"not a checkpoint")
-    for ckpt, msg in ((tmp_path / "none.pt", "no such file"), (broken, "not a TorchScript policy or rsl-rl")):
+    for ckpt, msg in ((tmp_path / "none.pt", "no such file"), (broken, "not an ONNX, TorchScript policy or rsl-rl")):
         r = run_module("a1_softmix.evaluate", "+task=velocity", "scale=smoke", f"checkpoint={ckpt}",
                        cwd=tmp_path, timeout=60)
         assert r.returncode == 2
@@ -315,7 +325,7 @@ def test_ctrl_c_saves_a_whole_checkpoint_despite_a_second_signal_and_leaves_no_w
     assert saved.parent == run and saved.exists()
     import torch
 
-    assert torch.load(saved, weights_only=False)["iter"] == int(saved.stem.split("_")[1])  # whole, not cut short
+    assert torch.load(saved, weights_only=True)["iter"] == int(saved.stem.split("_")[1])  # whole, not cut short
     assert not list(run.glob("*.tmp"))
     time.sleep(0.5)
     assert [c.pid for c in children if c.is_running() and c.status() != psutil.STATUS_ZOMBIE] == []

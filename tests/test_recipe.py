@@ -92,7 +92,7 @@ def test_each_recipe_composes_into_a_runner_that_trains_a_smoke_run(recipe, tmp_
     assert {"value", "surrogate", "entropy"} <= set(losses)
     assert ("bounds" in losses) == (recipe == "isaacgymenvs")  # logged as Loss/bounds
     assert all(torch.isfinite(torch.tensor(v)) for v in losses.values())
-    saved = torch.load(tmp_path / "model_1.pt", weights_only=False)
+    saved = torch.load(tmp_path / "model_1.pt", weights_only=True)
     assert saved["infos"]["recipe"] == recipe
 
 

@@ -14,7 +14,7 @@ num_steps_per_env: 24     # horizon_length 24
 save_interval: 50         # save_frequency 50
 torch_threads: 2
 weights_every_steps: 100
-export: jit
+export: [jit, onnx]       # policy.pt (TorchScript) and policy.onnx (what robot stacks deploy), as Isaac Lab
 algorithm:
   class_name: "a1_softmix.ppo:BoundedPPO"   # resolved by rsl-rl's resolve_callable
   num_learning_epochs: 5  # mini_epochs 5

@@ -9,7 +9,7 @@ num_steps_per_env: 24
 save_interval: 50
 torch_threads: 2
 weights_every_steps: 100
-export: jit
+export: [jit, onnx]       # policy.pt (TorchScript) and policy.onnx (what robot stacks deploy), as Isaac Lab
 algorithm:
   # rsl-rl's PPO: BoundedPPO with its bounds loss and value normalisation off is plain PPO
   # (it only adds the update's thread count, runner.Runner)

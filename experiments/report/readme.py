@@ -145,13 +145,19 @@ def _media(out: Path) -> list[str]:
     if not gifs and not policies:
         return []
     lines = ["## Policies and GIFs", "",
-             "Each seed-1 policy as exported at the end of its training (`policy.pt`: rsl-rl's TorchScript"
-             " export of the actor; `python -m a1_softmix.evaluate checkpoint=<its path>` replays it), and a GIF"
-             " of it (`python -m experiments.render`, 4 s at paper scale, seed 0); the MPC has no policy to"
+             "Each seed-1 policy as exported at the end of its training, in two formats: `policy.pt`"
+             " (rsl-rl's TorchScript export of the actor) and `policy.onnx` (the same actor for onnxruntime,"
+             " its observation and action layout in the metadata; checked to 1e-5 against the actor when"
+             " written). `python -m a1_softmix.evaluate checkpoint=<either path>` replays it. Beside it a GIF"
+             " (`python -m experiments.render`, 4 s at paper scale, seed 0); the MPC has no policy to"
              " export, only its GIF:", ""]
     names = sorted({p.stem for p in gifs} | {p.parent.parent.name for p in policies})
-    rows = [[n.replace("_", " / ", 2),
-             f"[policy.pt](runs/{n}/seed1/policy.pt)" if (out / "runs" / n / "seed1" / "policy.pt").exists() else "—",
+
+    def files(n: str) -> str:
+        got = [f"[{f}](runs/{n}/seed1/{f})" for f in ("policy.pt", "policy.onnx") if (out / "runs" / n / "seed1" / f).exists()]
+        return " · ".join(got) or "—"
+
+    rows = [[n.replace("_", " / ", 2), files(n),
              f"![{n}](gifs/{n}.gif)" if (out / "gifs" / f"{n}.gif").exists() else "—"] for n in names]
     return lines + [md_table(["run", "exported policy", "GIF"], rows)]
 
