@@ -91,28 +91,47 @@ class Config:
     resume: Any = "auto"  # auto | true (must resume) | false (start over) | a checkpoint path
     checkpoint: Optional[str] = None  # evaluate: the model_<it>.pt or exported policy
     ablation: str = "none"
-    run_name: str = "${a1.run_name:${task.name},${terrain.name},${controller.name},${env.sim.engine},${actuator.name}}"
+    run_name: str = ("${a1.run_name:${task.name},${terrain.name},${controller.name},${env.sim.engine},${actuator.name},"
+                     "${terrain.friction},${terrain.restitution}}")
 
 
 # The physics of the paper tables: a run on other physics says so in its name and its command.
-TABLES_PHYSICS = {"env.sim.engine": "pybullet", "actuator": "a1_motor"}
+# Each key's part of a run's name where it differs (RUN_NAME_PARTS: "{}" is the value itself).
+# The ground is the paper's (conf/terrain: friction 10.0 on the toe's 0.5, restitution 0.0).
+TABLES_PHYSICS = {"env.sim.engine": "pybullet", "actuator": "a1_motor", "terrain.friction": 10.0,
+                  "terrain.restitution": 0.0}
+RUN_NAME_PARTS = {"env.sim.engine": "{}", "actuator": "{}", "terrain.friction": "friction{:g}",
+                  "terrain.restitution": "restitution{:g}"}
 
 
-def other_physics(engine: str = "pybullet", actuator: str = "a1_motor") -> dict[str, str]:
+def other_physics(engine: str = "pybullet", actuator: str = "a1_motor", friction: float = 10.0,
+                  restitution: float = 0.0) -> dict[str, Any]:
     """The overrides (key: value) by which a run's physics differs from TABLES_PHYSICS."""
-    given = dict(zip(TABLES_PHYSICS, (engine, actuator)))
+    given = dict(zip(TABLES_PHYSICS, (engine, actuator, float(friction), float(restitution))))
     return {k: v for k, v in given.items() if v != TABLES_PHYSICS[k]}
 
 
-def override_args(overrides: dict[str, str]) -> str:
+def physics_of(cfg) -> dict[str, Any]:
+    """other_physics of a composed config (the run's name and command parts)."""
+    return other_physics(cfg.env.sim.engine, cfg.actuator.name, cfg.terrain.friction, cfg.terrain.restitution)
+
+
+def physics_part(key: str, value) -> str:
+    """'_<part>' that names ``key``'s value in a run's name or an eval folder's tag."""
+    return "_" + RUN_NAME_PARTS[key].format(value)
+
+
+def override_args(overrides: dict[str, Any]) -> str:
     """' key=value' for each override, as a command line spells them (after a space)."""
-    return "".join(f" {k}={v}" for k, v in overrides.items())
+    return "".join(f" {k}={v:g}" if isinstance(v, float) else f" {k}={v}" for k, v in overrides.items())
 
 
-def run_name(task: str, terrain: str, controller: str, engine: str = "pybullet", actuator: str = "a1_motor") -> str:
-    """A training run's directory name: <task>_<terrain>_<controller>, and _<engine> and/or
-    _<actuator> where it was trained on other physics than the tables' (PyBullet, a1_motor)."""
-    extra = "".join(f"_{v}" for v in other_physics(engine, actuator).values())
+def run_name(task: str, terrain: str, controller: str, engine: str = "pybullet", actuator: str = "a1_motor",
+             friction: float = 10.0, restitution: float = 0.0) -> str:
+    """A training run's directory name: <task>_<terrain>_<controller>, then a part for each
+    way its physics differs from the tables' (PyBullet, a1_motor, the paper's ground), in
+    TABLES_PHYSICS order: ``dash_flat_proposed_mujoco_a1_dc_motor_friction1.6``."""
+    extra = "".join(physics_part(k, v) for k, v in other_physics(engine, actuator, friction, restitution).items())
     return f"{task}_{terrain}_{controller}{extra}"
 
 

@@ -25,7 +25,8 @@ import torch
 from omegaconf import OmegaConf
 
 from a1_softmix import cli, physics_setup, robot, rundir, sanity
-from a1_softmix.config import run_name, CONF_DIR, batch_spec, fixed_command, register_configs, validate
+from a1_softmix.config import (CONF_DIR, batch_spec, fixed_command, physics_of, physics_part, register_configs, run_name,
+                               validate)
 from a1_softmix.control.stack import stack_layout
 from a1_softmix.envs.pool import RobotPool
 from a1_softmix.envs.vecenv import count_nonfinite_actions
@@ -37,6 +38,8 @@ from a1_softmix.training_log import progress_bar
 from a1_softmix.sim.actuator import Actuator
 
 register_configs()
+# A controller with nothing trained (the MPC) has its runs under the tables' engine.
+TABLES_ENGINE = {"env.sim.engine": physics_setup.LEGACY["env.sim.engine"]}
 
 
 def protocol_eval(scale: str) -> dict:
@@ -47,19 +50,29 @@ def protocol_eval(scale: str) -> dict:
     return OmegaConf.to_container(OmegaConf.merge(base, over or {}), resolve=True)
 
 
-def eval_tag(cfg, trained_engine: str | None = None, ckpt_suffix: str = "") -> str:
+def _trained(cfg, trained: dict | None) -> dict:
+    """The values of physics_setup.EVAL_MAY_CHANGE the policy was trained under: ``trained``'s
+    where it names them (the checkpoint's record), else the config's."""
+    now = physics_setup.of_config(cfg)
+    return {k: (trained or {}).get(k, now[k]) for k in physics_setup.EVAL_MAY_CHANGE}
+
+
+def eval_tag(cfg, trained: dict | None = None, ckpt_suffix: str = "") -> str:
     """Evaluation directory name: the ablation, then one part for each way this evaluation
     is not the run's protocol evaluation at its scale, in this order:
-    ``_<engine>`` (another physics engine than the checkpoint's), ``_cmd<vx>_<vy>_<wz>``
+    ``_<engine>``, ``_friction<mu>``, ``_restitution<e>`` (physics other than the policy's:
+    ``trained`` maps physics_setup.EVAL_MAY_CHANGE keys to the values it was trained with),
+    ``_cmd<vx>_<vy>_<wz>``
     (one fixed command), ``_seed<s>`` (another command stream), ``_n<robots>``,
     ``_ep<seconds>s`` (another episode length) and ``ckpt_suffix`` (another policy file
     than the run's exported one, see ``checkpoint_suffix``). The protocol itself is
     ``none`` (or ``no_torque``)."""
     p = protocol_eval(cfg.scale)
     tag = str(cfg.ablation)
-    engine = cfg.env.sim.engine
-    if trained_engine is not None and engine != trained_engine:
-        tag += f"_{engine}"
+    now = physics_setup.of_config(cfg)
+    for key, was in _trained(cfg, trained).items():
+        if physics_setup.mismatch({key: was}, {key: now[key]}) is not None:
+            tag += physics_part(key, now[key])
     if cfg.eval.command is not None:
         tag += "_cmd" + "_".join(f"{float(v):g}" for v in cfg.eval.command)
     if int(cfg.eval.seed) != int(p["seed"]):
@@ -82,13 +95,13 @@ def _path_hash(path: Path) -> str:
     return hashlib.sha1(str(Path(path).resolve()).encode()).hexdigest()[:8]
 
 
-def checkpoint_suffix(cfg, ckpt: Path | None, trained_engine: str | None = None) -> str:
+def checkpoint_suffix(cfg, ckpt: Path | None, trained: dict | None = None) -> str:
     """"" for the run's own exported policy.pt (or none), ``_<file>`` for another file of
     the run's directory (``_model_39``, ``_policy_onnx``), ``_ckpt-<file>-<8 hex of its
     absolute path>`` for a file of another run's directory (``_file_part``)."""
     if ckpt is None:
         return ""
-    own = default_checkpoint(cfg, trained_engine).resolve()
+    own = default_checkpoint(cfg, trained).resolve()
     c = Path(ckpt).resolve()
     if c == own:
         return ""
@@ -97,7 +110,7 @@ def checkpoint_suffix(cfg, ckpt: Path | None, trained_engine: str | None = None)
     return f"_ckpt-{_file_part(c)}-{_path_hash(c)}"
 
 
-def output_dir(cfg, ckpt: Path | None, saved, trained_engine: str | None) -> Path:
+def output_dir(cfg, ckpt: Path | None, saved, trained: dict | None) -> Path:
     """Where an evaluation writes. ``hydra.run.dir=<dir>`` on the command line decides it, as
     in every Hydra app. Otherwise: a policy file with no training config beside it (a
     download, a colleague's file) gets a folder of its own,
@@ -108,11 +121,11 @@ def output_dir(cfg, ckpt: Path | None, saved, trained_engine: str | None) -> Pat
     hc = HydraConfig.get()
     if any(o.split("=", 1)[0].lstrip("+") == "hydra.run.dir" for o in hc.overrides.hydra):
         return Path(hc.runtime.output_dir)
-    run = default_checkpoint(cfg, trained_engine).parent
+    run = default_checkpoint(cfg, trained).parent
     if ckpt is not None and saved is None:
         own = Path("runs") / cfg.scale / "checkpoints" / run.parent.name / f"{_file_part(Path(ckpt))}-{_path_hash(ckpt)}"
-        return own / "eval" / eval_tag(cfg, trained_engine)
-    return run / "eval" / eval_tag(cfg, trained_engine, checkpoint_suffix(cfg, ckpt, trained_engine))
+        return own / "eval" / eval_tag(cfg, trained)
+    return run / "eval" / eval_tag(cfg, trained, checkpoint_suffix(cfg, ckpt, trained))
 
 
 def saved_config(ckpt: Path):
@@ -187,11 +200,13 @@ def fingerprint(cfg, ckpt: Path | None) -> str:
     return hashlib.sha1(json.dumps(parts, sort_keys=True, default=str).encode()).hexdigest()[:16]
 
 
-def default_checkpoint(cfg, trained_engine: str | None = None) -> Path:
-    """The run's exported policy; the run is the one trained on ``trained_engine`` (default:
-    the config's), so a sim-to-sim evaluation finds, and writes beside, the run it checks."""
-    name = run_name(cfg.task.name, cfg.terrain.name, cfg.controller.name,
-                    trained_engine or cfg.env.sim.engine, cfg.actuator.name)
+def default_checkpoint(cfg, trained: dict | None = None) -> Path:
+    """The run's exported policy; the run is the one trained under ``trained``'s engine and
+    ground (default: the config's), so an evaluation on other physics (sim to sim, another
+    floor) finds, and writes beside, the run it checks."""
+    t = _trained(cfg, trained)
+    name = run_name(cfg.task.name, cfg.terrain.name, cfg.controller.name, t["env.sim.engine"], cfg.actuator.name,
+                    t["terrain.friction"], t["terrain.restitution"])
     return Path("runs") / cfg.scale / name / f"seed{cfg.seed}" / "policy.pt"
 
 
@@ -200,7 +215,7 @@ def default_run_checkpoint(cfg) -> Path:
     command's engine, or where there is none the run trained on the tables' engine (a
     sim-to-sim check: its eval folder and metrics.json name the engine it ran on)."""
     own = default_checkpoint(cfg)
-    tables = default_checkpoint(cfg, physics_setup.LEGACY["env.sim.engine"])
+    tables = default_checkpoint(cfg, TABLES_ENGINE)
     if own.is_file() or not tables.is_file():
         return own
     print(f"evaluating {tables} (trained on {physics_setup.LEGACY['env.sim.engine']}) on {cfg.env.sim.engine}")
@@ -309,18 +324,17 @@ def run_protocol(cfg, policy, out_dir: Path) -> dict:
 def main(cfg) -> dict:
     validate(cfg, num_envs=cfg.eval.num_envs)
     stack = stack_layout(cfg.controller)
-    # a controller with nothing trained (the MPC) has its runs under the tables' engine
-    policy, ckpt, saved, trained_engine = None, None, None, physics_setup.LEGACY["env.sim.engine"]
+    policy, ckpt, saved, trained = None, None, None, TABLES_ENGINE
     if stack.action_dim > 0:
-        trained_engine = None
+        trained = None
         ckpt = Path(cfg.checkpoint) if cfg.checkpoint else default_run_checkpoint(cfg)
         saved = saved_config(ckpt)
         if saved is not None:
             cfg = match_checkpoint(cfg, saved, ckpt, rundir.given_overrides())
-            trained_engine = physics_setup.of_config(saved)["env.sim.engine"]
+            trained = physics_setup.of_config(saved)
         actor_cfg = OmegaConf.to_container(cfg.train.actor, resolve=True)
         policy = load_policy(ckpt, OBS_DIM, stack.action_dim, actor_cfg)
-    out_dir = output_dir(cfg, ckpt, saved, trained_engine)
+    out_dir = output_dir(cfg, ckpt, saved, trained)
     done = out_dir / "metrics.json"
     key = fingerprint(cfg, ckpt)
     if done.exists() and not cfg.eval.redo and json.loads(done.read_text()).get("fingerprint") == key:
@@ -334,6 +348,7 @@ def main(cfg) -> dict:
             "ablation": cfg.ablation, "checkpoint": str(ckpt) if ckpt else None,
             "eval_seed": cfg.eval.seed, "command": list(cfg.eval.command) if cfg.eval.command else None,
             "engine": cfg.env.sim.engine, "physics": physics_setup.of_config(cfg),
+            "physics_overrides": physics_of(cfg),  # how its physics differs from the tables' (config.TABLES_PHYSICS)
             "commit": cli.git_commit(), "fingerprint": key,
         })
         metrics = cli.strict_json(metrics)

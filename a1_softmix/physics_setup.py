@@ -10,7 +10,8 @@ it (``of_config``), and refuses a command that names other physics, except the e
 
 A setup is a flat dict: ``{"train": recipe, "actuator": name, "actuator.armature": kg m^2,
 "env.sim.dt": s, "env.sim.decimation": int, "env.sim.cone_friction": bool,
-"env.sim.engine": "pybullet" | "mujoco"}``.
+"env.sim.engine": "pybullet" | "mujoco", ..., "terrain.friction": float,
+"terrain.restitution": float}`` (LEGACY lists every key).
 """
 
 from __future__ import annotations
@@ -34,20 +35,25 @@ LEGACY = {
     "env.sim.mujoco.cone": "elliptic",
     "env.sim.mujoco.impratio": 1.0,
     "env.sim.mujoco.solref_timeconst": 0.005,
+    # the ground: every run before these keys were recorded stood on the paper's (conf/terrain)
+    "terrain.friction": 10.0,
+    "terrain.restitution": 0.0,
 }
 PHYSICS_KEYS = tuple(LEGACY)
 LEGACY_RECIPE = "legged_gym"
 # Physics an evaluation may set other than the checkpoint's (the eval folder names it).
-EVAL_MAY_CHANGE = ("env.sim.engine",)
+# The engine is the sim-to-sim check; the ground asks how a policy fares on another floor.
+EVAL_MAY_CHANGE = ("env.sim.engine", "terrain.friction", "terrain.restitution")
 # Keys every record is read as having when it does not name them: a record that names its
 # actuator but not the step predates only the step's key, and is not checked for it.
 ALWAYS_DEFAULTED = ("actuator.armature", "env.sim.engine", "actuator.braking", "actuator.curve_speed",
                     "actuator.joint_speed_clamp", "env.sim.mujoco.cone", "env.sim.mujoco.impratio",
-                    "env.sim.mujoco.solref_timeconst")
+                    "env.sim.mujoco.solref_timeconst", "terrain.friction", "terrain.restitution")
 _TYPES = {"actuator": str, "actuator.armature": float, "env.sim.dt": float, "env.sim.decimation": int,
           "env.sim.cone_friction": bool, "env.sim.engine": str, "actuator.braking": bool,
           "actuator.curve_speed": str, "actuator.joint_speed_clamp": float, "env.sim.mujoco.cone": str,
-          "env.sim.mujoco.impratio": float, "env.sim.mujoco.solref_timeconst": float}
+          "env.sim.mujoco.impratio": float, "env.sim.mujoco.solref_timeconst": float,
+          "terrain.friction": float, "terrain.restitution": float}
 
 
 def _cast(key: str, value):

@@ -23,7 +23,7 @@ from omegaconf import OmegaConf
 from a1_softmix import cli, physics_setup, rundir
 from a1_softmix.checkpoints import CheckpointError, checkpoints, newest_readable
 from a1_softmix.checkpoints import read as read_checkpoint
-from a1_softmix.config import batch_spec, other_physics, override_args, register_configs, validate
+from a1_softmix.config import batch_spec, override_args, physics_of, register_configs, validate
 from a1_softmix.control.stack import stack_layout
 from a1_softmix.envs.pool import WorkerError
 from a1_softmix.envs.vecenv import A1VecEnv
@@ -250,7 +250,8 @@ def summarize(cfg, run_dir: Path, runner, wall_s: float) -> dict:
     return {
         "command": f"python -m a1_softmix.train +task={cfg.task.name} terrain={cfg.terrain.name} "
                    f"controller={cfg.controller.name} scale={cfg.scale} seed={cfg.seed}"
-                   + override_args(other_physics(cfg.env.sim.engine, cfg.actuator.name)),
+                   + override_args(physics_of(cfg)),
+        "physics_overrides": physics_of(cfg),  # how its physics differs from the tables' (config.TABLES_PHYSICS)
         "scale": cfg.scale,
         "seed": cfg.seed,
         "recipe": cfg.train.recipe,

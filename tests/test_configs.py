@@ -152,8 +152,9 @@ def test_committed_results_are_not_hidden_by_gitignore():
 def test_eval_directory_names_each_way_an_evaluation_is_not_the_protocol():
     from a1_softmix.evaluate import eval_tag
 
-    def tag(*o, engine="pybullet", suffix=""):
-        return eval_tag(make_cfg("+task=velocity", *o, config_name="evaluate"), engine, suffix)
+    def tag(*o, engine="pybullet", suffix="", friction=10.0):
+        trained = {"env.sim.engine": engine, "terrain.friction": friction, "terrain.restitution": 0.0}
+        return eval_tag(make_cfg("+task=velocity", *o, config_name="evaluate"), trained, suffix)
 
     assert tag() == "none" and tag("scale=smoke") == "none"  # each scale's own protocol
     assert tag("eval.seed=7") == "none_seed7"
@@ -163,6 +164,11 @@ def test_eval_directory_names_each_way_an_evaluation_is_not_the_protocol():
     assert tag("env.sim.engine=mujoco") == "none_mujoco"
     assert tag("env.sim.engine=mujoco", engine="mujoco") == "none"  # a mujoco run on its own engine
     assert tag(suffix="_model_39") == "none_model_39"
+    # another floor than the policy's (its recorded terrain.friction), and both at once
+    assert tag("terrain.friction=1.6") == "none_friction1.6"
+    assert tag(friction=1.6) == "none_friction10"
+    assert tag("terrain.friction=1.6", friction=1.6) == "none"
+    assert tag("env.sim.engine=mujoco", "terrain.restitution=0.2", "eval.seed=7") == "none_mujoco_restitution0.2_seed7"
 
 
 def test_a_checkpoint_is_evaluated_on_the_physics_it_was_trained_on(tmp_path):
@@ -181,7 +187,8 @@ def test_a_checkpoint_is_evaluated_on_the_physics_it_was_trained_on(tmp_path):
         "actuator": "ideal", "actuator.armature": 0.0, "env.sim.dt": 0.005, "env.sim.decimation": 4,
         "env.sim.cone_friction": True, "env.sim.engine": "pybullet", "actuator.braking": False,
         "actuator.curve_speed": "start", "actuator.joint_speed_clamp": None, "env.sim.mujoco.cone": "elliptic",
-        "env.sim.mujoco.impratio": 1.0, "env.sim.mujoco.solref_timeconst": 0.005}
+        "env.sim.mujoco.impratio": 1.0, "env.sim.mujoco.solref_timeconst": 0.005,
+        "terrain.friction": 10.0, "terrain.restitution": 0.0}  # the paper's ground, never recorded before
     new = tmp_path / "new"
     new.mkdir()
     (new / "config.yaml").write_text("task: {name: velocity}\nterrain: {name: uneven}\ncontroller: {name: hybrid}\n"

@@ -110,7 +110,7 @@ def test_case3_an_all_nan_policy_is_named_in_its_evaluation(tmp_path):
     r = run_module("a1_softmix.evaluate", "+task=velocity", *TINY, f"checkpoint={tmp_path / 'nan.pt'}",
                    "eval.num_envs=2", "eval.episode_s=0.1", "eval.traces=false", cwd=tmp_path, timeout=120)
     assert r.returncode == 0, r.stderr[-2000:]
-    m = json.loads(next(tmp_path.glob("runs/smoke/*/seed1/eval/*/metrics.json")).read_text())
+    m = json.loads(next(tmp_path.glob("runs/smoke/checkpoints/*/nan-*/eval/*/metrics.json")).read_text())
     assert m["nonfinite_actions"] == 2 * 5 and m["robots_with_nonfinite_actions"] == 2  # 2 robots x 5 steps
     assert "emitted non-finite actions on 10 robot-steps" in r.stdout
 

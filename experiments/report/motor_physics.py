@@ -84,7 +84,8 @@ def training_command(summary: dict) -> str:
     """A run's training command from its summary.json, with its physics overrides where the
     summary predates their being written into it (config.other_physics of its setup)."""
     setup = summary.get("setup") or {}
-    physics = other_physics(setup.get("env.sim.engine", "pybullet"), setup.get("actuator", "a1_motor"))
+    physics = other_physics(setup.get("env.sim.engine", "pybullet"), setup.get("actuator", "a1_motor"),
+                            setup.get("terrain.friction", 10.0), setup.get("terrain.restitution", 0.0))
     cmd = summary["command"]
     return cmd + override_args({k: v for k, v in physics.items() if f" {k}=" not in cmd})
 

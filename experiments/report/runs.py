@@ -39,12 +39,14 @@ SANITY_KEYS = tuple(BOUNDS)
 
 def _other_physics() -> re.Pattern:
     """A run name's ending when it was trained on other physics than the tables'
-    (config.run_name: _<engine> and/or _<actuator>)."""
+    (config.run_name: _<engine>, _<actuator>, _friction<mu>, _restitution<e>)."""
     from a1_softmix.config import group_options
     from a1_softmix.sim.world import ENGINES
 
-    parts = [e for e in ENGINES if e != "pybullet"] + [a for a in group_options("actuator") if a != "a1_motor"]
-    return re.compile("(" + "|".join(f"_{re.escape(p)}" for p in parts) + ")+$")
+    parts = [re.escape(e) for e in ENGINES if e != "pybullet"]
+    parts += [re.escape(a) for a in group_options("actuator") if a != "a1_motor"]
+    parts += [r"friction[0-9.e+-]+", r"restitution[0-9.e+-]+"]  # config.RUN_NAME_PARTS of the ground
+    return re.compile("(" + "|".join(f"_{p}" for p in parts) + ")+$")
 
 
 OTHER_PHYSICS = _other_physics()

@@ -153,6 +153,9 @@ def test_a_motor_physics_runs_training_command_names_its_physics_even_from_an_ol
     assert training_command({"command": want, "setup": setup}) == want  # written once, not twice
     assert other_physics("pybullet", "a1_motor") == {}
     assert other_physics("pybullet", "a1_dc_motor") == {"actuator": "a1_dc_motor"}
+    # a run on another floor: its command names the friction, so it reproduces the run
+    ground = {"command": old["command"], "setup": {**setup, "terrain.friction": 1.6}}
+    assert training_command(ground) == want + " terrain.friction=1.6"
 
 
 def test_a_cell_trained_on_mujoco_is_set_beside_its_pybullet_evaluation_and_the_cell_trained_on_pybullet(tmp_path):
