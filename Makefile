@@ -2,6 +2,9 @@
 PY     := .venv/bin/python
 # `make reproduce SCALE=smoke` (scale=smoke too)
 SCALE  ?= $(or $(scale),paper)
+# `make reproduce SETTINGS=motor_physics` runs one physics setting alone (experiments/plan.py SETTINGS;
+# default: all of them), then the report
+SETTINGS ?= $(settings)
 STAMP  := .venv/.installed
 
 .PHONY: install test test-slow bench reproduce clean
@@ -25,7 +28,7 @@ bench: install            ## throughput benchmark -> results/bench.json (run on 
 	$(PY) -m a1_softmix.bench
 
 reproduce: install        ## the whole paper pipeline; SCALE=smoke for a few-minute run into scratch/
-	$(PY) -m experiments.reproduce scale=$(SCALE)
+	$(PY) -m experiments.reproduce scale=$(SCALE) $(if $(SETTINGS),settings=$(SETTINGS))
 
 clean:
 	rm -rf .venv runs scratch

@@ -53,7 +53,9 @@ def load(path: Path | str):
             return torch.load(path, weights_only=True, map_location="cpu")
     except pickle.UnpicklingError as e:
         m = _GLOBAL.search(str(e))
-        asked = m.group(1) if m else str(e).strip().splitlines()[-1][:120]
+        if m is None:  # not a pickle at all, or a broken one: damaged, not unsafe
+            raise CheckpointError(f"{path} is not a readable rsl-rl checkpoint (UnpicklingError)") from None
+        asked = m.group(1)
         raise UnsafeCheckpointError(f"{path}: refused: it asks to load {asked}, which no checkpoint of this project "
                                     f"holds (read as data, weights_only=True; nothing in it ran)") from None
 

@@ -75,6 +75,9 @@ class EvalConfig:
     traces: bool = True  # per-robot, per-step CSV of weights, contacts, velocity
     episode_s: Optional[float] = None  # null: the task's episode length (20 s); smoke scale shortens it
     redo: bool = False  # evaluate again even if metrics.json is newer than the checkpoint
+    # without checkpoint=: the engine the run to evaluate was trained on (null: the command's
+    # engine if it has that run, else the tables'); a sim-to-sim stage names it
+    trained_engine: Optional[str] = None
 
 
 @dataclass

@@ -193,7 +193,9 @@ def fingerprint(cfg, ckpt: Path | None) -> str:
     """Hash of everything an evaluation's numbers depend on (config and policy file)."""
     parts = {k: OmegaConf.to_container(cfg[k], resolve=True)
              for k in ("task", "terrain", "controller", "actuator", "env")}
-    parts["eval"] = {k: v for k, v in OmegaConf.to_container(cfg.eval, resolve=True).items() if k != "redo"}
+    # redo and trained_engine only choose whether and which file runs (its hash is below)
+    parts["eval"] = {k: v for k, v in OmegaConf.to_container(cfg.eval, resolve=True).items()
+                     if k not in ("redo", "trained_engine")}
     parts["ablation"] = cfg.ablation
     if ckpt is not None:
         parts["checkpoint"] = hashlib.sha1(ckpt.read_bytes()).hexdigest()
@@ -210,10 +212,21 @@ def default_checkpoint(cfg, trained: dict | None = None) -> Path:
     return Path("runs") / cfg.scale / name / f"seed{cfg.seed}" / "policy.pt"
 
 
+def check_engine_name(key: str, engine: str) -> None:
+    from a1_softmix.sim.world import ENGINES
+
+    if engine not in ENGINES:
+        raise ConfigError(f"{key}={engine}: allowed values are {', '.join(ENGINES)}")
+
+
 def default_run_checkpoint(cfg) -> Path:
-    """The policy an evaluation without ``checkpoint=`` scores: the run trained on the
-    command's engine, or where there is none the run trained on the tables' engine (a
-    sim-to-sim check: its eval folder and metrics.json name the engine it ran on)."""
+    """The policy an evaluation without ``checkpoint=`` scores: the run trained on
+    ``eval.trained_engine`` where given; else the run trained on the command's engine, or
+    where there is none the run trained on the tables' engine (a sim-to-sim check: its eval
+    folder and metrics.json name the engine it ran on)."""
+    if cfg.eval.trained_engine is not None:
+        check_engine_name("eval.trained_engine", cfg.eval.trained_engine)
+        return default_checkpoint(cfg, {"env.sim.engine": cfg.eval.trained_engine})
     own = default_checkpoint(cfg)
     tables = default_checkpoint(cfg, TABLES_ENGINE)
     if own.is_file() or not tables.is_file():

@@ -8,9 +8,12 @@ params), so adding a controller to a sweep adds it to the plan.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from pathlib import Path
 
 import yaml
+
+from a1_softmix.config import run_name
 
 ROOT = Path(__file__).resolve().parent.parent
 EXPERIMENTS = ROOT / "conf" / "experiment"
@@ -21,13 +24,87 @@ SCALES = ROOT / "conf" / "scale"
 # so every stage and the seed statistics run, in minutes.
 SEEDS = {"paper": (1, 2, 3), "smoke": (1, 2)}
 MPC_EVAL_SEEDS = {"paper": (12345, 12346, 12347), "smoke": (12345, 12346)}
-# Baselines trained with seed 1 only (task, terrain, controller): the issue's joint-PD
-# comparison on flat velocity and the dash mix without the torque path.
+# Baselines (task, terrain, controller): the issue's joint-PD comparison on flat velocity and
+# the dash mix without the torque path; seed 1 only under the tables' physics.
 BASELINES = (("velocity", "flat", "joint_pd"), ("dash", "flat", "position_only"))
 TABLE_SWEEPS = ("table3", "table4")
-# The A1's motors as physics (docs/engines.md): these cells trained again, seed 1, on MuJoCo
-# under actuator=a1_dc_motor, and evaluated in both engines (results/motor_physics.md).
+ENGINES = ("pybullet", "mujoco")
+
+
+@dataclass(frozen=True)
+class Setting:
+    """One physics setting the answer is checked under: one entry of SETTINGS.
+
+    overrides: the Hydra overrides of its physics (everything else is the paper's); its
+        runs are named by that physics (config.run_name), so the overrides decide its folders.
+    seeds, baseline_seeds: training seeds per scale of the Table III/IV cells and of BASELINES.
+    cells: the (task, terrain, controller) it trains; None for every table cell and baseline.
+    engines: where every policy is evaluated on the protocol, its training engine first.
+    mpc: whether the MPC is evaluated under it (each engine, MPC_EVAL_SEEDS).
+    table: whether its numbers make verdict columns (else a row of "Beyond the paper"), one per
+        engine of ``verdict_in`` (None: every engine it is evaluated in).
+    answer: the setting whose verdicts, where its engines agree, are the robust answer.
+    """
+
+    name: str
+    overrides: tuple[str, ...]
+    seeds: dict
+    baseline_seeds: dict
+    cells: tuple | None = None
+    engines: tuple[str, ...] = ("pybullet", "mujoco")
+    mpc: bool = True
+    table: bool = True
+    verdict_in: tuple[str, ...] | None = None
+    answer: bool = False
+    about: str = ""
+
+    @property
+    def verdict_engines(self) -> tuple[str, ...]:
+        return self.verdict_in or self.engines
+
+    @property
+    def physics(self) -> dict[str, str]:
+        """The overrides as key -> value (the config group ``actuator`` by its name)."""
+        return dict(o.split("=", 1) for o in self.overrides)
+
+    @property
+    def engine(self) -> str:
+        """The engine its policies are trained on."""
+        return self.physics.get("env.sim.engine", "pybullet")
+
+    def run_name(self, task: str, terrain: str, controller: str) -> str:
+        """The run directory name of a cell trained under this setting (config.run_name)."""
+        p = self.physics
+        return run_name(task, terrain, controller, self.engine, p.get("actuator", "a1_motor"),
+                        float(p.get("terrain.friction", 10.0)), float(p.get("terrain.restitution", 0.0)))
+
+    def mpc_run_name(self, task: str, terrain: str) -> str:
+        """The MPC's run directory under this setting: it has no training, so its folder is under
+        the tables' engine and its evaluations name the engine they ran on (evaluate.eval_tag)."""
+        p = self.physics
+        return run_name(task, terrain, "mpc", "pybullet", p.get("actuator", "a1_motor"),
+                        float(p.get("terrain.friction", 10.0)), float(p.get("terrain.restitution", 0.0)))
+
+
+# The one list of physics settings: the plan, the pipeline (experiments/reproduce.py), the
+# report and its progress table read them from here; a third setting is one more entry.
 MOTOR_PHYSICS = ("env.sim.engine=mujoco", "actuator=a1_dc_motor")
+SETTINGS = {s.name: s for s in (
+    # its sim-to-sim evaluations in MuJoCo are results/README.md's own table, not a verdict column
+    Setting("tables", (), SEEDS, {"paper": (1,), "smoke": (1,)}, verdict_in=("pybullet",),
+            about="PyBullet, actuator=a1_motor: the design's engine and the first tables"),
+    # the A1's motors as physics (docs/engines.md), trained on MuJoCo where a cell is 3x cheaper
+    Setting("motor_physics", MOTOR_PHYSICS, {"paper": (1, 2, 3, 4, 5), "smoke": (1, 2)},
+            {"paper": (1, 2, 3), "smoke": (1,)}, engines=("mujoco", "pybullet"), answer=True,
+            about="MuJoCo, actuator=a1_dc_motor (rotor inertia, braking, the curve held within each step)"),
+    # Beyond the paper: the dash on MuJoCo Menagerie's A1 foot friction (0.8 at the toe: the
+    # ground's 1.6 x the URDF toe's 0.5) instead of the paper's 10 (5 at the toe)
+    Setting("motor_physics_mu0.8", (*MOTOR_PHYSICS, "terrain.friction=1.6"), {"paper": (1, 2, 3), "smoke": (1,)},
+            {}, cells=(("dash", "flat", "proposed"), ("dash", "flat", "hybrid")), engines=("mujoco", "pybullet"),
+            mpc=False, table=False,
+            about="motor physics on a ground of mu 0.8 at the toe (MuJoCo Menagerie's A1), not the paper's 5"),
+)}
+# The motor_physics cells whose seed 1 results/motor_physics.md sets beside the tables' cell.
 MOTOR_PHYSICS_CELLS = (("dash", "flat", "proposed"), ("dash", "flat", "hybrid"), ("velocity", "flat", "proposed"))
 
 
@@ -56,15 +133,43 @@ def sweep_cells(experiment: str) -> list[tuple[str, str, str]]:
     return [(k, t, c) for k in axes["task"] for t in axes["terrain"] for c in axes["controller"]]
 
 
-def trainings(scale: str) -> list[tuple[str, str, str, int]]:
-    """(task, terrain, controller, seed) of every training ``make reproduce`` runs at this scale."""
-    cells = [c for e in TABLE_SWEEPS for c in sweep_cells(e)]
-    return [(*c, s) for c in cells for s in SEEDS[scale]] + [(*b, 1) for b in BASELINES]
+def setting_cells(setting: Setting) -> tuple[list[tuple[str, str, str]], list[tuple[str, str, str]]]:
+    """(table cells, baseline cells) that ``setting`` trains."""
+    table = [c for e in TABLE_SWEEPS for c in sweep_cells(e)]
+    if setting.cells is None:
+        return table, list(BASELINES)
+    return [c for c in setting.cells if c in table], [c for c in setting.cells if c not in table]
 
 
-def mpc_evaluations(scale: str) -> list[tuple[str, str, str, int]]:
-    """(task, terrain, 'mpc', eval seed) of every MPC evaluation (conf/experiment/mpc.yaml's cells)."""
+def trainings(scale: str, setting: str = "tables") -> list[tuple[str, str, str, int]]:
+    """(task, terrain, controller, seed) of every training ``make reproduce`` runs at this scale
+    under one setting of SETTINGS."""
+    st = SETTINGS[setting]
+    cells, baselines = setting_cells(st)
+    return ([(*c, s) for c in cells for s in st.seeds[scale]]
+            + [(*b, s) for b in baselines for s in st.baseline_seeds.get(scale, ())])
+
+
+def mpc_evaluations(scale: str, setting: str = "tables") -> list[tuple[str, str, str, int]]:
+    """(task, terrain, 'mpc', eval seed) of every MPC evaluation (conf/experiment/mpc.yaml's
+    cells) under one setting; none where the setting leaves the MPC out."""
+    if not SETTINGS[setting].mpc:
+        return []
     return [(*c, s) for c in sweep_cells("mpc") for s in MPC_EVAL_SEEDS[scale]]
+
+
+def setting_of(physics_overrides: dict) -> str | None:
+    """The name of the setting whose physics a run's or an evaluation's recorded
+    ``physics_overrides`` (config.physics_of) are, the engine aside (an evaluation in another
+    engine belongs to the setting of the policy); None for physics no setting has."""
+    def key(d: dict) -> dict:
+        return {k: (f"{float(v):g}" if k.startswith("terrain.") else str(v)) for k, v in d.items()
+                if k != "env.sim.engine"}
+
+    for name, st in SETTINGS.items():
+        if key(st.physics) == key(physics_overrides):
+            return name
+    return None
 
 
 def iterations(scale: str) -> int:

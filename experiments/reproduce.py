@@ -28,7 +28,8 @@ import pandas as pd
 
 from a1_softmix.config import controller_trainable, run_name
 from a1_softmix.legacy_tensorboard import training_csv_from_tensorboard
-from experiments.plan import BASELINES, MOTOR_PHYSICS, MOTOR_PHYSICS_CELLS, MPC_EVAL_SEEDS, SEEDS
+from experiments import plan as plan_mod
+from experiments.plan import BASELINES, MPC_EVAL_SEEDS, SEEDS, SETTINGS, Setting
 from experiments.report.runs import parse_run_name
 from experiments.report.traces import COLUMNS as TRACE_COLUMNS
 
@@ -62,10 +63,62 @@ def work_dir(scale: str) -> Path:
     return ROOT if scale == "paper" else SMOKE_DIR
 
 
-def stages(scale: str, out: Path) -> list[Stage]:
-    """The pipeline's stages. Costs: at paper scale the trainings' hours dominate (relative
-    s/it per cell, docs/speed.md); at smoke scale every job is mostly its process start, so a
-    stage costs its seconds in a measured smoke run, by its number of jobs (docs/speed.md)."""
+def setting_stages(st: Setting, scale: str) -> list[Stage]:
+    """The trainings and evaluations of one setting other than the tables' (plan.SETTINGS):
+    its cells trained on its engine, two at a time (one worker each: on MuJoCo too, a dash pair
+    runs 1.76-1.81 s/it each against 1.11 s/it for one flat cell alone on both cores,
+    docs/speed.md); then every policy evaluated on the protocol in each of its engines, the
+    no-torque ablation of every proposed policy, and the MPC under its physics."""
+    s = f"scale={scale}"
+    paper = scale == "paper"
+    cells, baselines = plan_mod.setting_cells(st)
+    phys = list(st.overrides)
+    ground = [o for o in phys if not o.startswith("env.sim.engine=")]  # the physics but the engine
+
+    def seeds(of: tuple) -> str:
+        return "seed=" + ",".join(map(str, of))
+
+    groups: dict[tuple, list] = {}  # (task, terrain, seeds) -> controllers, in plan order
+    for t, tr, c in cells:
+        groups.setdefault((t, tr, st.seeds[scale]), []).append(c)
+    for t, tr, c in baselines:
+        if st.baseline_seeds.get(scale):
+            groups.setdefault((t, tr, st.baseline_seeds[scale]), []).append(c)
+    out = []
+    for (t, tr, sd), ctrls in groups.items():
+        n = len(ctrls) * len(sd)
+        argv = ["-m", "a1_softmix.train", "-m", *SIDE_BY_SIDE, f"+task={t}", f"terrain={tr}",
+                "controller=" + ",".join(ctrls), seeds(sd), *phys, s]
+        out.append(Stage(f"train {t}/{tr}/{','.join(ctrls)} under {st.name} (seeds {','.join(map(str, sd))})", argv,
+                         0.35 * n if paper else 15 + 20 * n))
+    for engine in st.engines:
+        where = f"under {st.name} in {engine}"
+        ev = ["-m", "a1_softmix.evaluate", "-m", *ground, f"env.sim.engine={engine}", s]
+        per = 0.02 if engine == "mujoco" else 0.05
+        for (t, tr, sd), ctrls in groups.items():
+            n = len(ctrls) * len(sd)
+            out.append(Stage(f"evaluate {t}/{tr}/{','.join(ctrls)} {where}",
+                             [*ev, f"+task={t}", f"terrain={tr}", "controller=" + ",".join(ctrls), seeds(sd),
+                              f"eval.trained_engine={st.engine}"], per * n if paper else 8 + 6 * n))
+            if "proposed" in ctrls:
+                out.append(Stage(f"evaluate the no-torque ablation of {t}/{tr}/proposed {where}",
+                                 [*ev, f"+task={t}", f"terrain={tr}", "controller=proposed", "ablation=no_torque",
+                                  seeds(sd), f"eval.trained_engine={st.engine}"],
+                                 per * len(sd) if paper else 8 + 6 * len(sd)))
+        if st.mpc:
+            k = len(MPC_EVAL_SEEDS[scale])
+            out.append(Stage(f"evaluate the MPC (velocity x flat,uneven x {k} eval seeds) {where}",
+                             [*ev, "+experiment=mpc", "eval.seed=" + ",".join(map(str, MPC_EVAL_SEEDS[scale]))],
+                             (0.9 if engine == "pybullet" else 0.3) if paper else 10 + 32 * k))
+    return out
+
+
+def stages(scale: str, out: Path, settings: tuple[str, ...] = tuple(SETTINGS)) -> list[Stage]:
+    """The pipeline's stages: the tables' setting, then each other setting of plan.SETTINGS
+    (``setting_stages``), then the report, for the settings named. Costs: at paper scale the
+    trainings' hours dominate (relative s/it per cell, docs/speed.md); at smoke scale every job
+    is mostly its process start, so a stage costs its seconds in a measured smoke run, by its
+    number of jobs (docs/speed.md)."""
     s = f"scale={scale}"
     seeds = "seed=" + ",".join(map(str, SEEDS[scale]))
     train, evaluate = ["-m", "a1_softmix.train", "-m", *SIDE_BY_SIDE], ["-m", "a1_softmix.evaluate", "-m"]
@@ -90,17 +143,7 @@ def stages(scale: str, out: Path) -> list[Stage]:
         Stage("evaluate the no-torque ablation (dash)",
               [*evaluate, "+task=dash", "controller=proposed", "ablation=no_torque", seeds, s], cost(0.05 * n, 8 + 4 * n)),
     ]
-    motor_physics = []  # train on MuJoCo under the motor physics, evaluate there and in PyBullet
-    for t, tr, c in MOTOR_PHYSICS_CELLS:
-        cell = [f"+task={t}", f"terrain={tr}", f"controller={c}", s]
-        policy = f"checkpoint=runs/{scale}/{run_name(t, tr, c, 'mujoco', 'a1_dc_motor')}/seed1/policy.pt"
-        motor_physics += [
-            Stage(f"train {t}/{tr}/{c} on MuJoCo with the A1's motor physics (seed 1)",
-                  ["-m", "a1_softmix.train", *cell, *MOTOR_PHYSICS], cost(0.7, 40)),
-            Stage(f"evaluate {t}/{tr}/{c} (motor physics) in MuJoCo", ["-m", "a1_softmix.evaluate", *cell, *MOTOR_PHYSICS], cost(0.02, 16)),
-            Stage(f"evaluate {t}/{tr}/{c} (motor physics) in PyBullet, on its rotor links", ["-m", "a1_softmix.evaluate", policy, "env.sim.engine=pybullet", s],
-                  cost(0.05, 16))]
-    return [
+    tables = [
         *[Stage(f"train the {c} baseline ({t}, {tr}, seed 1)",
                 ["-m", "a1_softmix.train", f"+task={t}", f"terrain={tr}", f"controller={c}", s], cost(1.0, 40))
           for t, tr, c in BASELINES],
@@ -113,10 +156,14 @@ def stages(scale: str, out: Path) -> list[Stage]:
               [*train, "+experiment=table4", seeds, s], cost(2.2 * n, 16 + 20 * n)),
         *evaluations,
         # the sim-to-sim check: every evaluation again in MuJoCo, on the same protocol, into
-        # eval/<tag>_mujoco beside the PyBullet one (docs/engines.md)
-        *[Stage(f"{e.name} in MuJoCo (sim-to-sim)", [*e.argv, "env.sim.engine=mujoco"], 0.5 * e.cost)
-          for e in evaluations],
-        *motor_physics,
+        # eval/<tag>_mujoco beside the PyBullet one (docs/engines.md), of the PyBullet-trained run
+        *[Stage(f"{e.name} in MuJoCo (sim-to-sim)", [*e.argv, "env.sim.engine=mujoco", "eval.trained_engine=pybullet"],
+                0.5 * e.cost) for e in evaluations],
+    ] if "tables" in settings else []
+    others = [x for name in settings if name != "tables" for x in setting_stages(SETTINGS[name], scale)]
+    return [
+        *tables,
+        *others,
         Stage("figures, tables, report",
               ["-m", "experiments.report", "--runs", str(runs), "--out", str(out), "--scale", scale,
                *(["--legacy", str(LEGACY)] if scale == "paper" and LEGACY.is_dir() else [])], cost(0.01, 18)),
@@ -191,14 +238,21 @@ def _fmt(seconds: float) -> str:
 
 
 def main(argv: list[str]) -> int:
-    unknown = [a for a in argv if a.split("=", 1)[0] not in ("scale", "out") or "=" not in a]
+    unknown = [a for a in argv if a.split("=", 1)[0] not in ("scale", "out", "settings") or "=" not in a]
     if unknown:
-        print(f"error: {unknown[0]}: unknown argument; allowed: scale=paper|smoke, out=<dir>", file=sys.stderr)
+        print(f"error: {unknown[0]}: unknown argument; allowed: scale=paper|smoke, out=<dir>, "
+              f"settings=<a,b of {','.join(SETTINGS)}>", file=sys.stderr)
         return 2
     opts = dict(a.split("=", 1) for a in argv)
     scale = opts.get("scale", "paper")
     if scale not in ("paper", "smoke"):
         print(f"error: scale={scale}: allowed: paper, smoke", file=sys.stderr)
+        return 2
+    chosen = tuple(x for x in opts.get("settings", "").split(",") if x) or tuple(SETTINGS)
+    bad = [x for x in chosen if x not in SETTINGS]
+    if bad:
+        print(f"error: settings={opts['settings']}: {bad[0]!r} is no setting; allowed: {', '.join(SETTINGS)} "
+              f"(experiments/plan.py SETTINGS)", file=sys.stderr)
         return 2
     out = Path(opts.get("out", ROOT / "results" if scale == "paper" else SMOKE_DIR / "results")).resolve()
     cwd = work_dir(scale)
@@ -206,7 +260,7 @@ def main(argv: list[str]) -> int:
     env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(ROOT), *filter(None, [os.environ.get("PYTHONPATH")])]))
     if scale != "paper":
         print(SMOKE_BANNER, flush=True)
-    plan = stages(scale, out)
+    plan = stages(scale, out, chosen)
     total = sum(st.cost for st in plan)
     done_cost, t0 = 0.0, time.time()
     for i, st in enumerate(plan, 1):

@@ -12,10 +12,13 @@ from experiments.plan import SEEDS
 
 from . import claims as C
 from .motor_physics import MOTOR_INTRO, motor_physics_markdown, motor_physics_rows
-from .sim_to_sim import trained_in_mujoco_markdown, trained_in_mujoco_rows
+from .sim_to_sim import claims_engines_markdown, trained_in_mujoco_markdown, trained_in_mujoco_rows
+from . import evidence as E
 from . import figures as F
 from . import legacy as L
 from . import marks
+from experiments import plan
+
 from .progress import progress, progress_markdown
 from .readme import (banner, is_pipeline_check, provenance, report_command, write_claims_md, write_progress_md,
                      write_readme, write_runs_md, write_sanity_md)
@@ -78,15 +81,23 @@ def build(runs_root: Path, out: Path, legacy_root: Path | None = None, scale: st
         (4, C.CLAIM_TITLES[3], v4, txt4),
         (5, C.CLAIM_TITLES[4], *C.claim_no_torque(metrics)),
     ]
+    by_set = {ev: (claims if ev.setting == "tables" else E.claims_of(runs_root, ev)) for ev in E.evidence_sets()}
+    robust_rows = E.answer(by_set)
     write_runs_md(out, command, summaries, metrics, fw)
     write_sanity_md(out, command, metrics)
-    prog = progress(metrics, runs_root, out / "in_progress", scale)
+    prog = progress(metrics, runs_root, out / "in_progress", scale, tuple(plan.SETTINGS))
     prog_md = progress_markdown(prog, scale, summaries)
+    name = next(n for n, st in plan.SETTINGS.items() if st.answer)
+    mine = prog[(prog.setting == name) & (prog.seed_kind == "seed")]
+    robust = (E.evidence_markdown(by_set, robust_rows),
+              E.robust_sentence(robust_rows, f"{int((mine.state == 'evaluated').sum())} of its {len(mine)} planned"
+                                             f" trainings evaluated; progress.md"))
     write_progress_md(out, command, prog_md)
     if check:
         (out / "claims.md").unlink(missing_ok=True)  # a pipeline check has no verdicts to keep
     else:
-        write_claims_md(out, command, claims, t3, t4)
+        write_claims_md(out, command, claims, t3, t4, {ev: c for ev, c in by_set.items() if ev.setting != "tables"},
+                        claims_engines_markdown(claims, metrics))
     motor_rows = motor_physics_rows(runs_root, out / "in_progress")
     motor = motor_physics_markdown(motor_rows)
     if motor:
@@ -94,7 +105,7 @@ def build(runs_root: Path, out: Path, legacy_root: Path | None = None, scale: st
             "# The A1's motors as physics\n\n" + MOTOR_INTRO + "\n\n" + motor + f"\nMade by `{command}`.\n")
     write_readme(out, command, summaries, metrics, t3, t4, figures, claims, extra, prog_md, fw=fw, contact=stats4,
                  scale=scale, motor=motor and motor_physics_markdown(motor_rows, table=False),
-                 trained=trained_in_mujoco_markdown(trained_in_mujoco_rows(runs_root, metrics)))
+                 trained=trained_in_mujoco_markdown(trained_in_mujoco_rows(runs_root, metrics)), robust=robust)
     if legacy_root is not None:
         wrote = L.write_into(out / "STATUS.md", L.legacy_markdown(L.legacy_table(load_metrics(legacy_root), metrics)))
         print(f"{'wrote' if wrote else 'skipped'} the legacy table of {out / 'STATUS.md'}"

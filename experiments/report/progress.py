@@ -3,11 +3,14 @@
 Each training ``make reproduce`` runs is 'evaluated' (a metrics.json of the plain protocol),
 'trained' (summary.json, no evaluation yet), 'training' (a checkpoint under --runs, or its
 stash in <out>/in_progress/, at the iteration of the latest), or 'not started'; each MPC
-evaluation seed is 'evaluated' or 'not started'.
+evaluation seed is 'evaluated' or 'not started'. Every setting of plan.SETTINGS has its rows
+(``setting``): its runs are found by their physics' names (plan.Setting.run_name), its
+evaluations by the protocol's folder in its training engine (eval/none, and eval/no_torque).
 """
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 
 import pandas as pd
@@ -27,15 +30,37 @@ def _return(metrics: pd.DataFrame, task: str, terrain: str, controller: str, see
     return None if v is None else float(v)
 
 
-def progress(metrics: pd.DataFrame, runs_root: Path, stash_root: Path | None, scale: str) -> pd.DataFrame:
-    """One row per planned training or MPC evaluation seed: task, terrain, controller, seed,
-    seed_kind ('seed' or 'eval seed'), state (one of STATES), iteration (training only), mean_return
-    and no_torque_return (the ablation's, where it was evaluated)."""
+def _file_return(run: Path, tag: str) -> float | None:
+    """mean_return of run/eval/<tag>/metrics.json; None where it is not there."""
+    f = run / "eval" / tag / "metrics.json"
+    if not f.is_file():
+        return None
+    v = json.loads(f.read_text()).get("mean_return")
+    return None if v is None else float(v)
+
+
+def progress(metrics: pd.DataFrame, runs_root: Path, stash_root: Path | None, scale: str,
+             settings: tuple[str, ...] = ("tables",)) -> pd.DataFrame:
+    """One row per planned training or MPC evaluation seed of each setting named: setting, task,
+    terrain, controller, seed, seed_kind ('seed' or 'eval seed'), state (one of STATES),
+    iteration (training only), mean_return and no_torque_return (the ablation's, where it was
+    evaluated). The tables' returns come from ``metrics``, the other settings' from their files."""
     rows = []
-    for task, terrain, controller, seed in plan.trainings(scale):
-        name = f"{task}_{terrain}_{controller}"
-        run = Path(runs_root) / name / f"seed{seed}"
-        ret = _return(metrics, task, terrain, controller, seed)
+    for name in settings:
+        rows += _setting_rows(plan.SETTINGS[name], metrics, Path(runs_root), stash_root, scale)
+    return pd.DataFrame(rows)
+
+
+def _setting_rows(st, metrics, runs_root: Path, stash_root, scale: str) -> list[dict]:
+    tables = st.name == "tables"
+    rows = []
+    for task, terrain, controller, seed in plan.trainings(scale, st.name):
+        name = st.run_name(task, terrain, controller)
+        run = runs_root / name / f"seed{seed}"
+        if tables:
+            ret, abl = (_return(metrics, task, terrain, controller, seed, p) for p in ("none", "no_torque"))
+        else:
+            ret, abl = _file_return(run, "none"), _file_return(run, "no_torque")
         it = None
         if ret is not None:
             state = "evaluated"
@@ -48,15 +73,21 @@ def progress(metrics: pd.DataFrame, runs_root: Path, stash_root: Path | None, sc
             its = [i for i in its if i is not None]
             it = max(its) if its else None
             state = "training" if it is not None else "not started"
-        rows.append({"task": task, "terrain": terrain, "controller": controller, "seed": seed,
+        rows.append({"setting": st.name, "task": task, "terrain": terrain, "controller": controller, "seed": seed,
                      "seed_kind": "seed", "state": state, "iteration": it, "mean_return": ret,
-                     "no_torque_return": _return(metrics, task, terrain, controller, seed, "no_torque")})
-    for task, terrain, controller, seed in plan.mpc_evaluations(scale):
-        ret = _return(metrics, task, terrain, controller, seed)
-        rows.append({"task": task, "terrain": terrain, "controller": controller, "seed": seed,
+                     "no_torque_return": abl})
+    default_seed = plan.MPC_EVAL_SEEDS[scale][0]
+    for task, terrain, controller, seed in plan.mpc_evaluations(scale, st.name):
+        if tables:
+            ret = _return(metrics, task, terrain, controller, seed)
+        else:  # the MPC's folder is under the tables' engine: its tag names the engine it ran on
+            tag = "none" + ("" if st.engine == "pybullet" else f"_{st.engine}") + (
+                "" if seed == default_seed else f"_seed{seed}")
+            ret = _file_return(runs_root / st.mpc_run_name(task, terrain) / "seed1", tag)
+        rows.append({"setting": st.name, "task": task, "terrain": terrain, "controller": controller, "seed": seed,
                      "seed_kind": "eval seed", "state": "evaluated" if ret is not None else "not started",
                      "iteration": None, "mean_return": ret, "no_torque_return": None})
-    return pd.DataFrame(rows)
+    return rows
 
 
 def time_left(prog: pd.DataFrame, summaries: pd.DataFrame, scale: str) -> tuple[int, float | None]:
@@ -106,8 +137,10 @@ def _entry(r) -> str:
 def progress_markdown(prog: pd.DataFrame, scale: str, summaries: pd.DataFrame | None = None) -> str:
     """The README's progress section: a count line, what is left (time_left, given the
     summaries) and one row per cell, seeds by state."""
-    tr = prog[prog.seed_kind == "seed"]
-    mpc = prog[prog.seed_kind == "eval seed"]
+    if "setting" not in prog:
+        prog = prog.assign(setting="tables")
+    tr = prog[(prog.seed_kind == "seed") & (prog.setting == "tables")]
+    mpc = prog[(prog.seed_kind == "eval seed") & (prog.setting == "tables")]
     n = tr.state.value_counts()
     head = (f"Of the {len(tr)} trainings that `make reproduce` runs at {scale} scale (experiments/plan.py):"
             f" {n.get('evaluated', 0)} trained and evaluated, {n.get('trained', 0)} trained and not yet"
@@ -116,12 +149,21 @@ def progress_markdown(prog: pd.DataFrame, scale: str, summaries: pd.DataFrame | 
             f" {int((mpc.state == 'evaluated').sum())} of {len(mpc)} evaluation seeds."
             " Returns: the plain protocol, and where run the no-torque ablation (64 robots × 20 s at paper scale).")
     if summaries is not None:
-        head += " " + _left_sentence(*time_left(prog, summaries, scale), summaries, scale)
+        head += " " + _left_sentence(*time_left(prog[prog.setting == "tables"], summaries, scale), summaries, scale)
+    for name, g in prog[prog.setting != "tables"].groupby("setting", sort=False):
+        t, m = g[g.seed_kind == "seed"], g[g.seed_kind == "eval seed"]
+        k = t.state.value_counts()
+        head += (f"\n\nUnder `{name}` ({plan.SETTINGS[name].about}; its runs are named"
+                 f" `{plan.SETTINGS[name].run_name('<task>', '<terrain>', '<controller>')}`): of its {len(t)} trainings"
+                 f" {k.get('evaluated', 0)} trained and evaluated in {plan.SETTINGS[name].engine},"
+                 f" {k.get('trained', 0)} trained and not yet evaluated, {k.get('training', 0)} under way,"
+                 f" {k.get('not started', 0)} not started"
+                 + (f"; the MPC: {int((m.state == 'evaluated').sum())} of {len(m)} evaluation seeds." if len(m) else "."))
     rows = []
-    for (task, terrain, controller), g in prog.groupby(["task", "terrain", "controller"], sort=False):
+    for (setting, task, terrain, controller), g in prog.groupby(["setting", "task", "terrain", "controller"], sort=False):
         kind = g.seed_kind.iloc[0]
         cells = ["; ".join(_entry(r) for r in g.itertuples() if r.state == s) or "—" for s in STATES]
-        rows.append([run_label(task, terrain, controller) + (" (eval seeds)" if kind == "eval seed" else ""),
-                     *cells])
+        rows.append([run_label(task, terrain, controller) + (" (eval seeds)" if kind == "eval seed" else "")
+                     + ("" if setting == "tables" else f" [{setting}]"), *cells])
     return head + "\n\n" + md_table(["cell", "evaluated (return)", "trained, not evaluated",
                                       "training (iteration)", "not started"], rows)

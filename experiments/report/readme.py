@@ -225,12 +225,21 @@ def banner(scale: str, summaries: pd.DataFrame, metrics: pd.DataFrame) -> str:
                                                   f" evaluations of {_sizes(metrics, 'num_episodes', 'episode_s', 's')}")
 
 
-def write_claims_md(out: Path, command: str, claims, t3: pd.DataFrame, t4: pd.DataFrame) -> str:
-    """results/claims.md: how the verdicts are decided, each claim's comparisons in full, and
-    where ours disagrees with the paper."""
+def write_claims_md(out: Path, command: str, claims, t3: pd.DataFrame, t4: pd.DataFrame,
+                    others: dict | None = None, engines_md: str = "") -> str:
+    """results/claims.md: how the verdicts are decided, each claim's comparisons in full (the
+    tables', then each other evidence set's: ``others``, evidence.EvidenceSet -> claims), the
+    tables' policies' verdicts in MuJoCo (``engines_md``), and where ours disagrees with the paper."""
     lines = ["# The paper's claims: every comparison", "", f"Made by `{command}` from the run files only.", "",
-             METHOD, ""]
+             METHOD, "", "## (a) The tables: PyBullet, a1_motor", ""]
     lines += [f"{num}. **{title}: {verdict}.** {text}." for num, title, verdict, text in claims]
+    for ev, found in (others or {}).items():
+        lines += ["", f"## {ev.label}", ""]
+        lines += [f"{num}. **{title}: {verdict}.** {text}." for num, title, verdict, text in found]
+    if engines_md:
+        lines += ["", "## The tables' policies in MuJoCo", "",
+                  "Which of the tables' verdicts hold when the same policies run in MuJoCo (claims 3 and 4 rest on"
+                  " training weights and PyBullet traces, not recomputed):", "", engines_md.rstrip("\n")]
     lines += ["", "## Where ours disagrees with the paper", "",
               "The unit-free ratios beside the paper's (its returns have no stated units), and every claim"
               " our runs do not support or whose means do not all point the paper's way.", ""]
@@ -268,13 +277,14 @@ def _sanity_line(metrics: pd.DataFrame) -> str:
 
 def write_readme(out: Path, command: str, summaries, metrics, t3, t4, figures: dict, claims,
                  extra: pd.DataFrame | None = None, progress_md: str | None = None, fw: pd.DataFrame | None = None,
-                 contact: dict | None = None, scale: str = "paper", motor: str = "", trained: str = "") -> str:
+                 contact: dict | None = None, scale: str = "paper", motor: str = "", trained: str = "",
+                 robust: tuple[str, str] | None = None) -> str:
     """results/README.md on one page: the verdict and the claims table first, then Tables III
     and IV (one row per cell), the figures and the media; the detail sits in the files it links:
     the table .md files (per seed, sanity, commits), claims.md, sanity.md, progress.md, runs.md.
     A pipeline check (``is_pipeline_check``) gets the banner instead of verdicts."""
     from . import summary as S
-    from .sim_to_sim import claims_engines_markdown, sim_to_sim_markdown
+    from .sim_to_sim import sim_to_sim_markdown
 
     check = is_pipeline_check(scale, summaries)
     fw = fw if fw is not None else pd.DataFrame()
@@ -288,7 +298,9 @@ def write_readme(out: Path, command: str, summaries, metrics, t3, t4, figures: d
     if check:
         lines += [banner(scale, summaries, metrics), ""]
     else:
-        lines += [f"**{S.verdict_sentence(claims)}**", ""]
+        lines += [f"**{robust[1]}**" if robust else "", "",
+                  "The tables (PyBullet, the idealised a1_motor, 3 seeds): " + S.verdict_sentence(claims)[0].lower()
+                  + S.verdict_sentence(claims)[1:], ""]
     lines += [f"Made by `{command}` from the run files only. Every run and evaluation with its commit:"
               " [runs.md](runs.md)" + ("; how the results came about: [STATUS.md](STATUS.md)."
                                        if (out / "STATUS.md").exists() or not check else "."), ""]
@@ -298,6 +310,9 @@ def write_readme(out: Path, command: str, summaries, metrics, t3, t4, figures: d
                   "Each verdict rests on 95% t intervals over seeds (supported: the interval lies on the paper's"
                   " side of no effect; not supported: on the other side; unclear: it straddles it, or one seed)."
                   " Every comparison with its interval, and the method: [claims.md](claims.md).", ""]
+        if robust:
+            lines += ["The same rules on each evidence set (experiments/plan.py SETTINGS); robust: the verdict the"
+                      " motor-physics policies get in both engines, else what each engine says:", "", robust[0]]
     lines += ["## Table III: velocity tracking", "", S.table3_narrow(metrics, paper=not check),
               "Per seed, the tracking errors, sanity and commits: [table3.md](table3.md).", "",
               "## Table IV: dash on flat ground", "", S.table4_narrow(metrics, paper=not check),
@@ -314,8 +329,7 @@ def write_readme(out: Path, command: str, summaries, metrics, t3, t4, figures: d
                   f" at scale {', '.join(scales) or 'n/a'} (the protocol's robots, episode and eval seeds);"
                   " each evaluation's folder (eval/<tag>_mujoco) and commit: [runs.md](runs.md).", ""]
         if not check:
-            lines += ["Which verdicts hold in both engines (claims 3 and 4 rest on training weights and"
-                      " PyBullet traces, not recomputed):", "", claims_engines_markdown(claims, metrics)]
+            lines += ["Which of the tables' verdicts hold in MuJoCo: [claims.md](claims.md).", ""]
     if trained:
         lines += ["### The other way round: trained on MuJoCo", "",
                   "Cells trained on MuJoCo under the tables' actuator, then evaluated on the protocol in MuJoCo"
@@ -327,11 +341,11 @@ def write_readme(out: Path, command: str, summaries, metrics, t3, t4, figures: d
                   " `checkpoint=<run>/seed<s>/policy.pt env.sim.engine=pybullet` (eval/none_pybullet).", ""]
     if motor:
         lines += ["## The A1's motors as physics", "", motor,
-                  "Trained and evaluated by make reproduce's motor-physics stages (experiments/plan.py"
-                  " MOTOR_PHYSICS: `python -m a1_softmix.train +task=<task> terrain=flat controller=<c>"
-                  " env.sim.engine=mujoco actuator=a1_dc_motor`, seed 1, paper scale; then `python -m"
-                  " a1_softmix.evaluate` with the same overrides, and with `checkpoint=<run>/policy.pt"
-                  " env.sim.engine=pybullet` into eval/none_pybullet); a run still training shows its stashed"
+                  "Trained and evaluated by make reproduce's stages of the motor_physics setting (experiments/plan.py"
+                  " SETTINGS: `python -m a1_softmix.train +task=<task> terrain=flat controller=<c>"
+                  " env.sim.engine=mujoco actuator=a1_dc_motor`, seed 1 shown, paper scale; then `python -m"
+                  " a1_softmix.evaluate` with the same overrides, and with `env.sim.engine=pybullet"
+                  " eval.trained_engine=mujoco` into eval/none_pybullet); a run still training shows its stashed"
                   " iteration (in_progress/<run>/seed1/RESUME.md names its commits). Each run's training"
                   " and evaluation commits: [motor_physics.md](motor_physics.md).",
                   "What each cell is and how it was made: [motor_physics.md](motor_physics.md).", ""]

@@ -8,6 +8,12 @@
 ``no_torque``, ``none_mujoco`` (the sim-to-sim check), ``none_n8_ep5s`` (a quick look), ...;
 the tables read ``none`` and ``no_torque``.
 
+Settings. The loaders read the tables' runs (``setting=None``) or the runs of one setting of
+experiments/plan.py's SETTINGS (``setting="motor_physics"``), found by the names their physics
+gives them (plan.Setting.run_name); each row then names the engine its policy was trained on
+(``trained_engine``), and ``engine_view`` reads one engine's evaluations of them as the
+protocol frame the tables and claims take.
+
 Seeds. A trained policy's seed is its training seed (the ``seed<N>`` directory); several
 evaluations of one training seed under one protocol (e.g. two eval seeds) are averaged into
 that seed's value. A controller without training (``trainable: false`` in its YAML: the MPC) has no training
@@ -61,10 +67,34 @@ def parse_run_name(name: str) -> tuple[str, str, str] | None:
     return (m.group(1), m.group(2), m.group(3))
 
 
-def find_runs(root: Path) -> pd.DataFrame:
-    """One row per <task>_<terrain>_<controller>/seed<seed> directory: task, terrain, controller, seed, path."""
+def _setting_dirs(setting: str) -> dict[str, tuple[tuple[str, str, str], str]]:
+    """run directory name -> ((task, terrain, controller), trained engine) of every cell a
+    setting plans, its MPC cells included (under the tables' engine: evaluate.TABLES_ENGINE)."""
+    from experiments import plan
+
+    st = plan.SETTINGS[setting]
+    cells, baselines = plan.setting_cells(st)
+    out = {st.run_name(*c): (c, st.engine) for c in [*cells, *baselines]}
+    if st.mpc:
+        out.update({st.mpc_run_name(t, tr): ((t, tr, "mpc"), "pybullet") for t, tr in
+                    {(t, tr) for t, tr, _ in plan.sweep_cells("mpc")}})
+    return out
+
+
+def find_runs(root: Path, setting: str | None = None) -> pd.DataFrame:
+    """One row per <task>_<terrain>_<controller>/seed<seed> directory: task, terrain, controller, seed, path
+    (and trained_engine, for a setting's runs)."""
     rows = []
     root = Path(root)
+    if setting is not None and setting != "tables":
+        for name, (key, engine) in _setting_dirs(setting).items():
+            d = root / name
+            for s in sorted(d.iterdir()) if d.is_dir() else []:
+                m = SEED_DIR.match(s.name)
+                if m and s.is_dir():
+                    rows.append({"task": key[0], "terrain": key[1], "controller": key[2],
+                                 "seed": int(m.group(1)), "path": s, "trained_engine": engine})
+        return pd.DataFrame(rows, columns=["task", "terrain", "controller", "seed", "path", "trained_engine"])
     if root.is_dir():
         for d in sorted(root.iterdir()):
             key = parse_run_name(d.name) if d.is_dir() else None
@@ -116,10 +146,10 @@ def checkpoint_iteration(run: Path) -> int | None:
     return found[-1][0] if found else None
 
 
-def load_summaries(root: Path) -> pd.DataFrame:
+def load_summaries(root: Path, setting: str | None = None) -> pd.DataFrame:
     """One row per training run with a summary.json (its keys as columns)."""
     rows = []
-    for r in find_runs(root).itertuples():
+    for r in find_runs(root, setting).itertuples():
         s = read_json(r.path / "summary.json")
         if s is not None:
             rows.append({"task": r.task, "terrain": r.terrain, "controller": r.controller,
@@ -178,7 +208,7 @@ def load_training(root: Path) -> pd.DataFrame:
     return pd.concat(frames, ignore_index=True) if frames else pd.DataFrame()
 
 
-def load_metrics(root: Path) -> pd.DataFrame:
+def load_metrics(root: Path, setting: str | None = None) -> pd.DataFrame:
     """One row per eval/<tag>/metrics.json: task, terrain, controller, seed, tag, protocol,
     eval_path, has_sanity, sanity_broken + its keys.
 
@@ -186,7 +216,7 @@ def load_metrics(root: Path) -> pd.DataFrame:
     keys are kept as json_task etc.); ``protocol`` from its ablation and command (the tag
     when it has no ablation key)."""
     rows = []
-    for r in find_runs(root).itertuples():
+    for r in find_runs(root, setting).itertuples():
         ev = r.path / "eval"
         if not ev.is_dir():
             continue
@@ -202,17 +232,34 @@ def load_metrics(root: Path) -> pd.DataFrame:
             m = {(f"json_{k}" if k in ("task", "terrain", "controller") else k): v for k, v in m.items()}
             rows.append({"task": r.task, "terrain": r.terrain, "controller": r.controller,
                          "seed": r.seed, "tag": t.name, "protocol": protocol, "eval_path": t, **m,
-                         "has_sanity": has, "sanity_broken": broken})
+                         "has_sanity": has, "sanity_broken": broken,
+                         "trained_engine": getattr(r, "trained_engine", "pybullet")})
     return pd.DataFrame(rows)
 
 
-def load_weights(root: Path) -> pd.DataFrame:
+ENGINE_PART = re.compile(r"^(none|no_torque)_(pybullet|mujoco)(?=_|$)")  # evaluate.eval_tag's engine part
+
+
+def engine_view(metrics: pd.DataFrame, engine: str) -> pd.DataFrame:
+    """The evaluations that ran on ``engine`` (a tag's engine part, else the engine the policy
+    was trained on), their protocol read without the engine: the frame the tables and the
+    claims take, for one engine's evaluations of one setting's runs."""
+    if metrics.empty or "protocol" not in metrics:
+        return metrics.iloc[0:0]
+    parts = metrics.protocol.str.extract(ENGINE_PART)
+    ran_on = parts[1].fillna(metrics.get("trained_engine", pd.Series("pybullet", index=metrics.index)))
+    m = metrics[ran_on == engine].copy()
+    m["protocol"] = m.protocol.str.replace(ENGINE_PART, lambda x: x.group(1), regex=True)
+    return m
+
+
+def load_weights(root: Path, setting: str | None = None) -> pd.DataFrame:
     """All weights.csv rows, long by run: task, terrain, controller, seed, finished, env_step, <members...>.
 
     ``finished`` is whether the run has its summary.json (training ended); a run still in
     progress is drawn in the figures but kept out of the final weights and the claims."""
     frames = []
-    for r in find_runs(root).itertuples():
+    for r in find_runs(root, setting).itertuples():
         df = _read_csv(r.path / "weights.csv")
         if df is None or "env_step" not in df:
             continue
@@ -222,9 +269,9 @@ def load_weights(root: Path) -> pd.DataFrame:
 
 
 def load_all_traces(root: Path, task: str, terrain: str, controller: str,
-                    tag: str = "none") -> dict[int, pd.DataFrame]:
+                    tag: str = "none", setting: str | None = None) -> dict[int, pd.DataFrame]:
     """{seed: traces.csv of eval/<tag>} for every seed of one run that has it (each with a seed column)."""
-    runs = find_runs(root)
+    runs = find_runs(root, setting)
     runs = runs[(runs.task == task) & (runs.terrain == terrain) & (runs.controller == controller)]
     out = {}
     for r in runs.sort_values("seed").itertuples():

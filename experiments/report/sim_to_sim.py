@@ -17,6 +17,7 @@ import pandas as pd
 from a1_softmix.config import controller_trainable, run_name
 
 from . import claims as C
+from .runs import engine_view as runs_engine_view
 from .runs import parse_run_name, read_json, sanity_of, seed_values
 from .summary import short_verdict, verdict_word
 from .text import fmt, md_table, short_commit
@@ -30,14 +31,9 @@ FIGURES = (("return", "mean_return", 2), ("falls", "fall_rate", 2), ("real speed
 
 
 def engine_view(metrics: pd.DataFrame, engine: str = ENGINE) -> pd.DataFrame:
-    """The evaluations run on ``engine`` (protocol '<p>_<engine>'), with their protocol read as
-    '<p>': a metrics frame the table and claim functions take as they take PyBullet's."""
-    if metrics.empty or "protocol" not in metrics:
-        return metrics.iloc[0:0]
-    suffix = f"_{engine}"
-    m = metrics[metrics.protocol.str.endswith(suffix)].copy()
-    m["protocol"] = m.protocol.str[: -len(suffix)]
-    return m
+    """The tables' evaluations run on ``engine`` (protocol '<p>_<engine>'), read as '<p>'
+    (runs.engine_view)."""
+    return runs_engine_view(metrics, engine)
 
 
 def _cells(metrics: pd.DataFrame) -> list[tuple[str, str, str, str]]:

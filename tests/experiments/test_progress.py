@@ -35,7 +35,7 @@ def test_a_sweep_file_without_a_controller_axis_is_named_in_the_error(tmp_path, 
 
 def test_reproduce_trains_and_evaluates_the_baselines_of_the_plan():
     # the PyBullet stages (each also runs again in MuJoCo: tests/experiments/test_sim_to_sim.py)
-    argvs = [" ".join(st.argv) for st in reproduce.stages("smoke", reproduce.ROOT / "scratch")
+    argvs = [" ".join(st.argv) for st in reproduce.stages("smoke", reproduce.ROOT / "scratch", ("tables",))
              if "env.sim.engine=mujoco" not in st.argv]
     for task, terrain, controller in plan.BASELINES:
         for module in ("a1_softmix.train", "a1_softmix.evaluate"):
@@ -122,7 +122,7 @@ def test_time_left_prices_each_missing_iteration_at_its_terrains_pace_and_halves
 
 
 def test_reproduce_at_paper_scale_runs_every_seed_ablation_and_mpc_eval_seed_each_cell_the_faster_way():
-    argvs = [" ".join(st.argv) for st in reproduce.stages("paper", reproduce.ROOT / "results")
+    argvs = [" ".join(st.argv) for st in reproduce.stages("paper", reproduce.ROOT / "results", ("tables",))
              if "env.sim.engine=mujoco" not in st.argv]
     side = " ".join(reproduce.SIDE_BY_SIDE)
 

@@ -59,11 +59,13 @@ def test_no_mujoco_evaluation_no_table():
 
 
 def test_reproduce_evaluates_everything_again_in_mujoco_after_pybullet():
-    stages = [s for s in reproduce.stages("paper", Path("results")) if "motor physics" not in s.name]
+    stages = reproduce.stages("paper", Path("results"), ("tables",))
     pybullet = [s for s in stages if "a1_softmix.evaluate" in s.argv and "env.sim.engine=mujoco" not in s.argv]
     mujoco = [s for s in stages if "a1_softmix.evaluate" in s.argv and "env.sim.engine=mujoco" in s.argv]
     assert len(mujoco) == len(pybullet) > 0
-    assert [s.argv[:-1] for s in mujoco] == [s.argv for s in pybullet]
+    # the same evaluations, of the PyBullet-trained runs, even where a MuJoCo-trained one exists
+    assert [s.argv[:-2] for s in mujoco] == [s.argv for s in pybullet]
+    assert all(s.argv[-2:] == ["env.sim.engine=mujoco", "eval.trained_engine=pybullet"] for s in mujoco)
     assert stages.index(mujoco[0]) > stages.index(pybullet[-1])
 
 
@@ -97,16 +99,44 @@ def test_the_motor_physics_table_sets_each_new_cell_beside_the_tables_one(tmp_pa
     assert M.dash_ratio(list(rows.values()), "MuJoCo, a1_dc_motor") is None  # the hybrid is still training
 
 
-def test_reproduce_trains_the_motor_physics_cells_on_mujoco_and_evaluates_them_in_both_engines():
+def test_reproduce_runs_each_setting_from_the_one_list_trained_on_its_engine_evaluated_in_each():
     from experiments import plan
 
-    stages = [s for s in reproduce.stages("smoke", Path("x")) if "motor physics" in s.name]
-    assert len(stages) == 3 * len(plan.MOTOR_PHYSICS_CELLS)
-    train, in_mujoco, in_pybullet = stages[:3]
-    assert "a1_softmix.train" in train.argv and set(plan.MOTOR_PHYSICS) <= set(train.argv)
-    assert set(plan.MOTOR_PHYSICS) <= set(in_mujoco.argv)
-    assert "env.sim.engine=pybullet" in in_pybullet.argv
-    assert "checkpoint=runs/smoke/dash_flat_proposed_mujoco_a1_dc_motor/seed1/policy.pt" in in_pybullet.argv
+    st = plan.SETTINGS["motor_physics"]
+    stages = reproduce.stages("paper", Path("x"), ("motor_physics",))
+    argvs = [" ".join(s.argv) for s in stages]
+    trains = [a for a in argvs if "a1_softmix.train" in a]
+    # every training of the setting, on its physics, two at a time, five seeds a table cell
+    assert trains and all(set(st.overrides) <= set(a.split()) and " ".join(reproduce.SIDE_BY_SIDE) in a
+                          for a in trains)
+    runs = {(t, tr, c, s) for a in trains for t, tr, cs, ss in [_axes(a)] for c in cs for s in ss}
+    assert runs == set(plan.trainings("paper", "motor_physics")) and len(runs) == 6 * 5 + 2 * 3
+    evals = [a for a in argvs if "a1_softmix.evaluate" in a]
+    for engine in ("mujoco", "pybullet"):  # every policy in both engines, the run trained on MuJoCo
+        mine = [a for a in evals if f"env.sim.engine={engine}" in a.split()]
+        assert all("actuator=a1_dc_motor" in a.split() for a in mine)
+        policies = {(t, tr, c, s) for a in mine if "ablation=" not in a and "+experiment=mpc" not in a
+                    for t, tr, cs, ss in [_axes(a)] for c in cs for s in ss}
+        assert policies == runs and all("eval.trained_engine=mujoco" in a for a in mine if "mpc" not in a)
+        ablated = {(t, tr, s) for a in mine if "ablation=no_torque" in a for t, tr, cs, ss in [_axes(a)] for s in ss}
+        assert ablated == {(t, tr, s) for t, tr, c, s in runs if c == "proposed"}
+        assert sum("+experiment=mpc eval.seed=12345,12346,12347" in a for a in mine) == 1
+    assert not [a for a in argvs if "+experiment=table3" in a and "a1_softmix.train" in a]  # no tables stage
+    mu = reproduce.stages("paper", Path("x"), ("motor_physics_mu0.8",))
+    assert all("terrain.friction=1.6" in s.argv for s in mu if s.argv[1].startswith("a1_softmix"))
+    assert not [s for s in mu if "+experiment=mpc" in s.argv]
+
+
+def _axes(argv: str):
+    """(task, terrain, controllers, seeds) of one setting stage's command line."""
+    d = dict(x.lstrip("+").split("=", 1) for x in argv.split() if "=" in x)
+    return d["task"], d["terrain"], d["controller"].split(","), [int(s) for s in d["seed"].split(",")]
+
+
+def test_reproduce_names_a_setting_that_does_not_exist_in_one_line(capsys):
+    assert reproduce.main(["scale=smoke", "settings=motor,tables"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "settings=motor,tables: 'motor' is no setting; allowed: tables, motor_physics" in err[0]
 
 
 def test_the_gif_stage_renders_the_tables_runs_and_leaves_the_motor_physics_runs_out(tmp_path, monkeypatch):

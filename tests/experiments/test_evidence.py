@@ -1,0 +1,75 @@
+"""The verdict per evidence set and the robust verdict (experiments/report/evidence.py), on
+hand-made run files: the same claims.py rules on each setting's evaluations in each engine."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+from experiments import plan
+from experiments.report import evidence as E
+from experiments.report.runs import engine_view, load_metrics
+
+
+def _eval(root: Path, run: str, seed: int, tag: str, ret: float, **kw) -> None:
+    d = root / run / f"seed{seed}" / "eval" / tag
+    d.mkdir(parents=True)
+    m = {"mean_return": ret, "fall_rate": 0.0, "vx_rmse": 0.1, "mean_vx": 1.0, "mean_air_time": 0.1,
+         "num_episodes": 64, "episode_s": 20.0, "ablation": tag.split("_")[0], "eval_seed": 12345, "commit": "abc",
+         **kw}
+    (d / "metrics.json").write_text(json.dumps(m))
+
+
+def _dash(root: Path, proposed_mj, hybrid_mj, proposed_pb, hybrid_pb) -> None:
+    """The motor_physics dash cells, one value per seed in each engine (trained on MuJoCo: its
+    own evaluation is eval/none, PyBullet's eval/none_pybullet)."""
+    st = plan.SETTINGS["motor_physics"]
+    for ctrl, mj, pb in (("proposed", proposed_mj, proposed_pb), ("hybrid", hybrid_mj, hybrid_pb)):
+        for seed, (a, b) in enumerate(zip(mj, pb), 1):
+            _eval(root, st.run_name("dash", "flat", ctrl), seed, "none", a)
+            _eval(root, st.run_name("dash", "flat", ctrl), seed, "none_pybullet", b)
+
+
+def test_the_evidence_sets_are_the_tables_in_pybullet_then_motor_physics_in_mujoco_and_pybullet():
+    got = [(ev.key, ev.setting, ev.engine) for ev in E.evidence_sets()]
+    assert got == [("a", "tables", "pybullet"), ("b", "motor_physics", "mujoco"), ("c", "motor_physics", "pybullet")]
+
+
+def test_engine_view_reads_each_engines_evaluations_of_a_settings_runs_as_the_protocol(tmp_path):
+    _dash(tmp_path, [200.0], [150.0], [120.0], [130.0])
+    mpc = plan.SETTINGS["motor_physics"].mpc_run_name("velocity", "flat")  # under the tables' engine
+    _eval(tmp_path, mpc, 1, "none_mujoco_seed12346", 55.0, eval_seed=12346)
+    _eval(tmp_path, mpc, 1, "none", 54.0)
+    m = load_metrics(tmp_path, "motor_physics")
+    mj, pb = engine_view(m, "mujoco"), engine_view(m, "pybullet")
+    assert sorted(zip(mj.controller, mj.protocol, mj.mean_return)) == [
+        ("hybrid", "none", 150.0), ("mpc", "none", 55.0), ("proposed", "none", 200.0)]
+    assert sorted(zip(pb.controller, pb.protocol, pb.mean_return)) == [
+        ("hybrid", "none", 130.0), ("mpc", "none", 54.0), ("proposed", "none", 120.0)]
+    assert load_metrics(tmp_path).empty  # none of these is a run of the tables
+
+
+def test_engines_that_agree_give_the_robust_verdict_and_engines_that_differ_say_which_says_what(tmp_path):
+    # dash, five seeds: MuJoCo proposed 200 +- 1 over hybrid 150 +- 1 (far beyond any interval);
+    # PyBullet proposed 100 over hybrid 150: the paper's side in one engine, the other side in the other
+    _dash(tmp_path, [199, 200, 201, 200, 200], [149, 150, 151, 150, 150], [99, 100, 101, 100, 100],
+          [149, 150, 151, 150, 150])
+    by = {ev: E.claims_of(tmp_path, ev) for ev in E.evidence_sets()}
+    b, c = (by[ev][1][2] for ev in E.evidence_sets()[1:])
+    assert b.startswith("supported") and c.startswith("not supported")
+    rows = E.answer(by)
+    assert rows[1][2] == "depends on the engine (MuJoCo: supported; PyBullet: not supported)"
+    assert rows[0][2] == "not measured" and rows[0][3] == "n/a"  # no MPC, no velocity cell
+    _dash(tmp_path / "same", [199, 200, 201, 200, 200], [149, 150, 151, 150, 150], [199, 200, 201, 200, 200],
+          [149, 150, 151, 150, 150])
+    rows = E.answer({ev: E.claims_of(tmp_path / "same", ev) for ev in E.evidence_sets()})
+    assert rows[1][2] == "supported" and rows[1][3] == "n/a"  # the tables have no run here
+    md = E.evidence_markdown(by, E.answer(by))
+    assert "| 2 | proposed beats hybrid (velocity flat, uneven, dash) |" in md and "(b) motor_physics in MuJoCo" in md
+    sentence = E.robust_sentence(E.answer(by), "1 of 36 planned trainings evaluated")
+    assert "claim 2 depends on the engine" in sentence and sentence.endswith("(1 of 36 planned trainings evaluated).")
+
+
+def test_robust_needs_every_engine():
+    assert E.robust({"MuJoCo": "supported", "PyBullet": "not measured"}) == "not measured"
+    assert E.robust({"MuJoCo": "unclear (one seed)", "PyBullet": "unclear (an interval straddles)"}) == "unclear"
