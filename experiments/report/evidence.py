@@ -99,10 +99,12 @@ def robust_sentence(robust_rows: list[tuple], progress: str) -> str:
     setting's plan they rest on (``progress``)."""
     from .summary import verdict_sentence
 
+    name = next(n for n, st in plan.SETTINGS.items() if st.answer)
+    if all(r == "not measured" for _, _, r, _ in robust_rows):
+        return f"Under the A1's motor physics in both engines ({name}): no claim is measured yet ({progress})."
     words = [(num, title, r if not r.startswith("depends") else "unclear") for num, title, r, _ in robust_rows]
     dep = [str(num) for num, _, r, _ in robust_rows if r.startswith("depends")]
     s = verdict_sentence(words).rstrip(".")
-    name = next(n for n, st in plan.SETTINGS.items() if st.answer)
     return (f"Under the A1's motor physics in both engines ({name}): {s[0].lower()}{s[1:]}"
             + (f"; claim{'s' if len(dep) > 1 else ''} {', '.join(dep)} depend{'' if len(dep) > 1 else 's'} on the engine"
                if dep else "") + f" ({progress}).")

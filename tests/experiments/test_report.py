@@ -229,8 +229,12 @@ def test_the_readme_opens_with_the_verdict_and_states_each_footnote_once_on_one_
     R.build(runs, out)
     readme = (out / "README.md").read_text()
     lines = readme.splitlines()
-    assert lines[2] == ("**The reproduction does not confirm the paper: of its five claims our runs support none,"
-                        " contradict none and leave five unclear (claims 1, 2, 3, 4, 5).**")
+    # the robust answer first (no motor-physics run here), then the tables' verdict
+    assert lines[2] == ("**Under the A1's motor physics in both engines (motor_physics): no claim is measured yet"
+                        " (0 of its 36 planned trainings evaluated; progress.md).**")
+    assert lines[4] == ("The tables (PyBullet, the idealised a1_motor, 3 seeds): the reproduction does not confirm the"
+                        " paper: of its five claims our runs support none, contradict none and leave five unclear"
+                        " (claims 1, 2, 3, 4, 5).")
     assert len(lines) <= 160
     assert readme.count(CI_NOTE) == 1 and readme.count("the policy breaks a physics sanity bound") == 1
     assert "| # | claim | the paper's evidence | ours (seed means) | verdict |" in readme
