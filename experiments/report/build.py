@@ -105,7 +105,8 @@ def build(runs_root: Path, out: Path, legacy_root: Path | None = None, scale: st
             "# The A1's motors as physics\n\n" + MOTOR_INTRO + "\n\n" + motor + f"\nMade by `{command}`.\n")
     write_readme(out, command, summaries, metrics, t3, t4, figures, claims, extra, prog_md, fw=fw, contact=stats4,
                  scale=scale, motor=motor and motor_physics_markdown(motor_rows, table=False),
-                 trained=trained_in_mujoco_markdown(trained_in_mujoco_rows(runs_root, metrics)), robust=robust)
+                 trained=trained_in_mujoco_markdown(trained_in_mujoco_rows(runs_root, metrics)), robust=robust,
+                 others=[(ev.label, E.view(runs_root, ev)) for ev in by_set if ev.setting != "tables"])
     if legacy_root is not None:
         wrote = L.write_into(out / "STATUS.md", L.legacy_markdown(L.legacy_table(load_metrics(legacy_root), metrics)))
         print(f"{'wrote' if wrote else 'skipped'} the legacy table of {out / 'STATUS.md'}"

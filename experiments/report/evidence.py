@@ -45,11 +45,16 @@ def evidence_sets() -> list[EvidenceSet]:
     return [EvidenceSet(chr(ord("a") + i), name, e) for i, (name, e) in enumerate(pairs)]
 
 
+def view(runs_root: Path, ev: EvidenceSet):
+    """One evidence set's evaluations as a protocol metrics frame (runs.engine_view)."""
+    return engine_view(load_metrics(runs_root, None if ev.setting == "tables" else ev.setting), ev.engine)
+
+
 def claims_of(runs_root: Path, ev: EvidenceSet) -> list[tuple[int, str, str, str]]:
     """(number, title, verdict, text) of the five claims on one evidence set's evaluations."""
     st = plan.SETTINGS[ev.setting]
     setting = None if ev.setting == "tables" else ev.setting
-    metrics = engine_view(load_metrics(runs_root, setting), ev.engine)
+    metrics = view(runs_root, ev)
     fw = final_weights(load_weights(runs_root, setting))
     tag = "none" if ev.engine == st.engine else f"none_{ev.engine}"
     traces = load_all_traces(runs_root, "dash", "flat", "proposed", tag, setting)

@@ -278,7 +278,7 @@ def _sanity_line(metrics: pd.DataFrame) -> str:
 def write_readme(out: Path, command: str, summaries, metrics, t3, t4, figures: dict, claims,
                  extra: pd.DataFrame | None = None, progress_md: str | None = None, fw: pd.DataFrame | None = None,
                  contact: dict | None = None, scale: str = "paper", motor: str = "", trained: str = "",
-                 robust: tuple[str, str] | None = None) -> str:
+                 robust: tuple[str, str] | None = None, others=()) -> str:
     """results/README.md on one page: the verdict and the claims table first, then Tables III
     and IV (one row per cell), the figures and the media; the detail sits in the files it links:
     the table .md files (per seed, sanity, commits), claims.md, sanity.md, progress.md, runs.md.
@@ -313,9 +313,12 @@ def write_readme(out: Path, command: str, summaries, metrics, t3, t4, figures: d
         if robust:
             lines += ["The same rules on each evidence set (experiments/plan.py SETTINGS); robust: the verdict the"
                       " motor-physics policies get in both engines, else what each engine says:", "", robust[0]]
-    lines += ["## Table III: velocity tracking", "", S.table3_narrow(metrics, paper=not check),
+    lines += ["## Table III: velocity tracking", "",
+              *(["Ours: the tables' setting (a); then each other evidence set, its seed mean ± 95% interval,"
+                 " fall rate and real speed [m/s]:", ""] if others else []),
+              S.table3_narrow(metrics, paper=not check, others=others),
               "Per seed, the tracking errors, sanity and commits: [table3.md](table3.md).", "",
-              "## Table IV: dash on flat ground", "", S.table4_narrow(metrics, paper=not check),
+              "## Table IV: dash on flat ground", "", S.table4_narrow(metrics, paper=not check, others=others),
               "Per seed, net speed, sanity and commits: [table4.md](table4.md).", ""]
     s2s = sim_to_sim_markdown(metrics)
     if s2s:

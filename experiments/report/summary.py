@@ -157,25 +157,44 @@ def _cell_row(metrics, task: str, terrain: str, c: str, paper: dict | None, keys
     return [terrain, "MPC" if c == "mpc" else c, out[0], *theirs, *out[1:], str(len(st))]
 
 
+def _set_cell(metrics, task: str, terrain: str, c: str) -> str:
+    """One evidence set's figures of a cell in one table cell: return ± interval (†), fall
+    rate, real speed, seeds."""
+    st = seed_table(metrics, task, terrain, c)
+    if st.empty or "mean_return" not in st:
+        return "not run"
+    iv = t_interval(st["mean_return"])
+    falls = fmt(float(st["fall_rate"].mean()), 2) if "fall_rate" in st else "—"
+    speed = fmt(float(st["real_speed_m_s"].mean()), 2) if "real_speed_m_s" in st and st["real_speed_m_s"].notna().any() else "—"
+    return f"{fmt_ci(iv.mean, iv.half, 2)}{marks.mark(st)} · {falls} · {speed} ({len(st)})"
+
+
+def _others_header(others) -> list[str]:
+    return [f"{label}: return · falls · real speed (seeds)" for label, _ in others]
+
+
 _T3_KEYS = ("fall_rate", "real_speed_m_s", "vx_rmse")
 _T4_KEYS = ("fall_rate", "real_speed_m_s", "mean_vx")
 
 
-def table3_narrow(metrics: pd.DataFrame, paper: bool = True) -> str:
+def table3_narrow(metrics: pd.DataFrame, paper: bool = True, others=()) -> str:
     """Table III, one row per (terrain, controller): return ± interval, the paper's (with paper),
-    fall rate, real speed, vx RMSE, seeds."""
+    fall rate, real speed, vx RMSE, seeds; then one column per other evidence set (``others``:
+    (label, metrics view) pairs, evidence.view)."""
     rows = [_cell_row(metrics, "velocity", t, c, PAPER_T3[t] if paper else None, _T3_KEYS)
+            + [_set_cell(m, "velocity", t, c) for _, m in others]
             for t in TERRAINS for c in T3_CONTROLLERS]
     return md_table(["terrain", "controller", "return (ours)", *(["paper"] if paper else []), "fall rate",
-                     "real speed [m/s]", "vx RMSE [m/s]", "seeds"], rows)
+                     "real speed [m/s]", "vx RMSE [m/s]", "seeds", *_others_header(others)], rows)
 
 
-def table4_narrow(metrics: pd.DataFrame, paper: bool = True) -> str:
-    """Table IV (dash, flat), one row per controller that was run."""
+def table4_narrow(metrics: pd.DataFrame, paper: bool = True, others=()) -> str:
+    """Table IV (dash, flat), one row per controller that was run; ``others`` as table3_narrow's."""
     rows = [_cell_row(metrics, "dash", "flat", c, PAPER_T4["flat"] if paper else None, _T4_KEYS)
+            + [_set_cell(m, "dash", "flat", c) for _, m in others]
             for c in T4_CONTROLLERS if c != "position_only" or not seed_table(metrics, "dash", "flat", c).empty]
     return md_table(["terrain", "controller", "return (ours)", *(["paper"] if paper else []), "fall rate",
-                     "real speed [m/s]", "mean vx [m/s]", "seeds"], rows)
+                     "real speed [m/s]", "mean vx [m/s]", "seeds", *_others_header(others)], rows)
 
 
 def ratios_markdown(t3: pd.DataFrame, t4: pd.DataFrame) -> str:
