@@ -10,7 +10,8 @@ from pathlib import Path
 from a1_softmix.config import CONF_DIR, group_options
 from a1_softmix.errors import ConfigError, RunError
 
-CHECKED_GROUPS = ("task", "terrain", "controller", "actuator", "scale", "env", "train", "eval", "experiment")
+# Every config group: each folder of conf/ with YAML files in it (task, terrain, controller, ...).
+CHECKED_GROUPS = tuple(sorted(d.name for d in CONF_DIR.iterdir() if d.is_dir() and any(d.glob("*.yaml"))))
 
 
 def check_group_overrides(argv: list[str]) -> None:

@@ -199,11 +199,25 @@ def _in_range(key: str, value, low: float, high: float, low_open: bool = False, 
         raise ConfigError(f"{key}={value}: must be in {'(' if low_open else '['}{low:g}, {high:g}]{unit}")
 
 
+def _check_dims(key: str, dims, allow_empty: bool = False) -> None:
+    if (not dims and not (allow_empty and dims is not None)) or not all(
+            isinstance(d, int) and 1 <= d <= 65536 for d in dims):
+        raise ConfigError(f"{key}={list(dims) if dims is not None else dims}: "
+                          f"give {'zero' if allow_empty else 'one'} or more layer sizes, integers in [1, 65536]")
+
+
 def _check_network(key: str, net) -> None:
-    dims = net.get("hidden_dims") if net is not None else None
-    if not dims or not all(isinstance(d, int) and 1 <= d <= 65536 for d in dims):
-        raise ConfigError(f"{key}.hidden_dims={list(dims) if dims is not None else dims}: "
-                          f"give one or more layer sizes, integers in [1, 65536]")
+    """hidden_dims of an MLP; or, for a trunk with a head per controller group (a1_softmix.heads,
+    ``trunk_dims`` and ``head_dims``), each of those (a head may have no hidden layer)."""
+    if net is not None and net.get("trunk_dims") is not None:
+        _check_dims(f"{key}.trunk_dims", net.get("trunk_dims"))
+        heads = net.get("head_dims") or {}
+        if not heads:
+            raise ConfigError(f"{key}.head_dims: give the hidden sizes of each group's head (position, torque)")
+        for group, dims in heads.items():
+            _check_dims(f"{key}.head_dims.{group}", dims, allow_empty=True)
+        return
+    _check_dims(f"{key}.hidden_dims", net.get("hidden_dims") if net is not None else None)
 
 
 def check_train(t, num_envs: int) -> None:

@@ -24,7 +24,7 @@ import pandas as pd
 import torch
 from omegaconf import OmegaConf
 
-from a1_softmix import cli, physics_setup, robot, rundir, sanity
+from a1_softmix import cli, heads, physics_setup, robot, rundir, sanity
 from a1_softmix.config import (CONF_DIR, batch_spec, fixed_command, physics_of, physics_part, register_configs, run_name,
                                validate)
 from a1_softmix.control.stack import stack_layout
@@ -345,7 +345,7 @@ def main(cfg) -> dict:
         if saved is not None:
             cfg = match_checkpoint(cfg, saved, ckpt, rundir.given_overrides())
             trained = physics_setup.of_config(saved)
-        actor_cfg = OmegaConf.to_container(cfg.train.actor, resolve=True)
+        actor_cfg = heads.actor_config(OmegaConf.to_container(cfg.train.actor, resolve=True), stack)
         policy = load_policy(ckpt, OBS_DIM, stack.action_dim, actor_cfg)
     out_dir = output_dir(cfg, ckpt, saved, trained)
     done = out_dir / "metrics.json"

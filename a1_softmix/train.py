@@ -20,7 +20,7 @@ import torch
 from hydra.core.hydra_config import HydraConfig
 from omegaconf import OmegaConf
 
-from a1_softmix import cli, physics_setup, rundir
+from a1_softmix import cli, heads, physics_setup, rundir
 from a1_softmix.checkpoints import CheckpointError, checkpoints, newest_readable
 from a1_softmix.checkpoints import read as read_checkpoint
 from a1_softmix.config import batch_spec, override_args, physics_of, register_configs, validate
@@ -44,7 +44,7 @@ def rsl_rl_config(cfg) -> dict:
         "save_interval": t["save_interval"],
         "obs_groups": {"actor": ["policy"], "critic": ["policy"]},
         "algorithm": t["algorithm"],
-        "actor": t["actor"],
+        "actor": heads.actor_config(t["actor"], stack_layout(cfg.controller)),
         "critic": t["critic"],
         "recipe": t["recipe"],
         "setup": training_setup(cfg),  # Runner.save records it in the checkpoint's infos
