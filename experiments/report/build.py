@@ -14,6 +14,7 @@ from . import claims as C
 from .motor_physics import MOTOR_INTRO, motor_physics_markdown, motor_physics_rows
 from .sim_to_sim import claims_engines_markdown, trained_in_mujoco_markdown, trained_in_mujoco_rows
 from . import evidence as E
+from .beyond import beyond_markdown, beyond_rows
 from . import figures as F
 from . import legacy as L
 from . import marks
@@ -106,7 +107,8 @@ def build(runs_root: Path, out: Path, legacy_root: Path | None = None, scale: st
     write_readme(out, command, summaries, metrics, t3, t4, figures, claims, extra, prog_md, fw=fw, contact=stats4,
                  scale=scale, motor=motor and motor_physics_markdown(motor_rows, table=False),
                  trained=trained_in_mujoco_markdown(trained_in_mujoco_rows(runs_root, metrics)), robust=robust,
-                 others=[(ev.label, E.view(runs_root, ev)) for ev in by_set if ev.setting != "tables"])
+                 others=[(ev.label, E.view(runs_root, ev)) for ev in by_set if ev.setting != "tables"],
+                 beyond=beyond_markdown(beyond_rows(runs_root)))
     if legacy_root is not None:
         wrote = L.write_into(out / "STATUS.md", L.legacy_markdown(L.legacy_table(load_metrics(legacy_root), metrics)))
         print(f"{'wrote' if wrote else 'skipped'} the legacy table of {out / 'STATUS.md'}"

@@ -278,7 +278,7 @@ def _sanity_line(metrics: pd.DataFrame) -> str:
 def write_readme(out: Path, command: str, summaries, metrics, t3, t4, figures: dict, claims,
                  extra: pd.DataFrame | None = None, progress_md: str | None = None, fw: pd.DataFrame | None = None,
                  contact: dict | None = None, scale: str = "paper", motor: str = "", trained: str = "",
-                 robust: tuple[str, str] | None = None, others=()) -> str:
+                 robust: tuple[str, str] | None = None, others=(), beyond: str = "") -> str:
     """results/README.md on one page: the verdict and the claims table first, then Tables III
     and IV (one row per cell), the figures and the media; the detail sits in the files it links:
     the table .md files (per seed, sanity, commits), claims.md, sanity.md, progress.md, runs.md.
@@ -352,6 +352,12 @@ def write_readme(out: Path, command: str, summaries, metrics, t3, t4, figures: d
                   " iteration (in_progress/<run>/seed1/RESUME.md names its commits). Each run's training"
                   " and evaluation commits: [motor_physics.md](motor_physics.md).",
                   "What each cell is and how it was made: [motor_physics.md](motor_physics.md).", ""]
+    if beyond:
+        lines += ["## Beyond the paper: the dash on another floor", "",
+                  "A setting that tests the physics, not the method (experiments/plan.py SETTINGS, `table=False`):"
+                  " the dash cells under the motor physics on μ 0.8 at the toe (`terrain.friction=1.6`, MuJoCo"
+                  " Menagerie's A1 foot) beside the same cells on the paper's μ 5, each evaluated in both engines"
+                  " (`make reproduce SETTINGS=motor_physics_mu0.8`):", "", beyond]
     if extra is not None and not extra.empty:
         lines += ["## Beyond the paper's tables", "", "Other controllers on the same protocol (no paper numbers to compare):", "",
                   extra_markdown(extra).split("\n\n", 1)[1].rstrip("\n") + "\n",

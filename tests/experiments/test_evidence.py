@@ -73,3 +73,22 @@ def test_engines_that_agree_give_the_robust_verdict_and_engines_that_differ_say_
 def test_robust_needs_every_engine():
     assert E.robust({"MuJoCo": "supported", "PyBullet": "not measured"}) == "not measured"
     assert E.robust({"MuJoCo": "unclear (one seed)", "PyBullet": "unclear (an interval straddles)"}) == "unclear"
+
+
+def test_beyond_the_paper_sets_the_other_floor_beside_the_answer_settings_cells_in_each_engine(tmp_path):
+    from experiments.report.beyond import beyond_markdown, beyond_rows
+
+    _dash(tmp_path, [240.0, 250.0], [230.0, 250.0], [190.0, 200.0], [200.0, 200.0])  # mu 5 (the paper's)
+    mu = plan.SETTINGS["motor_physics_mu0.8"]
+    for ctrl, ret in (("proposed", 150.0), ("hybrid", 100.0)):
+        _eval(tmp_path, mu.run_name("dash", "flat", ctrl), 1, "none", ret, real_speed_m_s=3.9,
+              joint_speed_unclamped_p99_rad_s=25.0)
+    rows = {(r["setting"], r["engine"], r["cell"]): r for r in beyond_rows(tmp_path)}
+    base = rows[("motor_physics", "mujoco", "dash/flat/proposed")]
+    assert base["mean_return"] == 245.0 and base["seeds"] == [1, 2] and base["ratio"] == 245.0 / 240.0
+    low = rows[("motor_physics_mu0.8", "mujoco", "dash/flat/proposed")]
+    assert low["ratio"] == 1.5 and low["joint_p99"] == 25.0 and low["half"] is None  # one seed: no interval
+    assert ("motor_physics_mu0.8", "pybullet", "dash/flat/proposed") not in rows  # not evaluated there yet
+    md = beyond_markdown(list(rows.values()))
+    # † : 25 rad/s is past the A1's 21 (sanity.BOUNDS)
+    assert "| `motor_physics_mu0.8` | MuJoCo | dash/flat/proposed | 150.00† | 0.00 | 3.90 | 25.0 | 1 | 1.50 |" in md
