@@ -73,6 +73,8 @@ def build(runs_root: Path, out: Path, legacy_root: Path | None = None, scale: st
         ok = fn(out / name)
         figures[name] = (ok, caption if ok else missing)
         print(f"{'wrote' if ok else 'skipped'} {out / name}" + ("" if ok else f": {missing}"))
+    setting_figures = {name: _setting_figures(runs_root, out, name) for name, st in plan.SETTINGS.items()
+                       if st.table and name != "tables"}
 
     v4, txt4, stats4 = C.claim_contact(tr_all, marks.mark(seed_table(metrics, "dash", "flat", "proposed")))
     claims = [
@@ -101,9 +103,14 @@ def build(runs_root: Path, out: Path, legacy_root: Path | None = None, scale: st
                         claims_engines_markdown(claims, metrics))
     motor_rows = motor_physics_rows(runs_root, out / "in_progress")
     motor = motor_physics_markdown(motor_rows)
+    figs = setting_figures.get("motor_physics", {})
     if motor:
         (out / "motor_physics.md").write_text(
-            "# The A1's motors as physics\n\n" + MOTOR_INTRO + "\n\n" + motor + f"\nMade by `{command}`.\n")
+            "# The A1's motors as physics\n\n" + MOTOR_INTRO + "\n\n" + motor
+            + ("\n## Figures 3-6 under motor_physics (trained on MuJoCo; traces of its MuJoCo evaluations)\n\n"
+               "Beside the tables' figures in [README.md](README.md); bands over the seeds trained so far.\n\n"
+               + "".join(f"![{cap}]({n})\n\n" if ok else f"- {n}: not produced ({cap}).\n" for n, (ok, cap) in figs.items())
+               if figs else "") + f"\nMade by `{command}`.\n")
     write_readme(out, command, summaries, metrics, t3, t4, figures, claims, extra, prog_md, fw=fw, contact=stats4,
                  scale=scale, motor=motor and motor_physics_markdown(motor_rows, table=False),
                  trained=trained_in_mujoco_markdown(trained_in_mujoco_rows(runs_root, metrics)), robust=robust,
@@ -120,6 +127,29 @@ def build(runs_root: Path, out: Path, legacy_root: Path | None = None, scale: st
         for num, title, verdict, _ in claims:
             print(f"claim ({num}) {title}: {verdict}")
     return {"table3": t3, "table4": t4, "figures": figures, "claims": claims, "contact": stats4, "progress": prog}
+
+
+def _setting_figures(runs_root: Path, out: Path, setting: str) -> dict:
+    """Figures 3-6 of one setting's runs (its weights over training; the dash traces of its
+    evaluations in its training engine) as fig<k>_..._<setting>.png; name -> (made, caption)."""
+    weights = load_weights(runs_root, setting)
+    tr = load_all_traces(runs_root, "dash", "flat", "proposed", "none", setting)
+    none = tr[min(tr)] if tr else None
+    seed = int(none.seed.iloc[0]) if none is not None else None
+    abl = load_traces(runs_root, "dash", "flat", "proposed", "no_torque", seed=seed, setting=setting)
+    specs = [(f"fig3_w_pos_{setting}.png", lambda p: F.plot_w_pos(weights, p, f", {setting}"),
+              f"w_pos over training, {setting}"),
+             (f"fig4_w_tau_{setting}.png", lambda p: F.plot_w_tau(weights, p, f", {setting}"),
+              f"w_tau over training, {setting}"),
+             (f"fig5_dash_torque_weight_contacts_{setting}.png", lambda p: F.plot_torque_contacts(none, p),
+              f"dash torque weight and foot contacts, {setting}, seed {seed}"),
+             (f"fig6_no_torque_ablation_{setting}.png", lambda p: F.plot_no_torque(none, abl, p),
+              f"dash with vs without the torque path, {setting}, seed {seed}")]
+    made = {}
+    for name, fn, caption in specs:
+        ok = bool(fn(out / name))
+        made[name] = (ok, caption if ok else "no runs or traces of this setting yet")
+    return made
 
 
 def parser() -> argparse.ArgumentParser:

@@ -69,18 +69,19 @@ def _plot_curves(curves: dict, ylabel: str, title: str, path: Path) -> bool:
     return _finish(fig, ax, title, path, fontsize=8, outside=True)
 
 
-def plot_w_pos(weights: pd.DataFrame, path: Path) -> bool:
-    """Fig. 3: w_pos (joint-position vs IK target weight) over training, every run that has it."""
+def plot_w_pos(weights: pd.DataFrame, path: Path, of: str = "") -> bool:
+    """Fig. 3: w_pos (joint-position vs IK target weight) over training, every run that has it
+    (``of``: the setting, added to the title)."""
     return _plot_curves(weight_curves(weights, W_POS),
                         "w_pos [-] (joint-position targets vs IK)",
-                        "Fig. 3: joint-position / IK weight during training (mean over robots)", path)
+                        "Fig. 3: joint-position / IK weight during training (mean over robots)" + of, path)
 
 
-def plot_w_tau(weights: pd.DataFrame, path: Path) -> bool:
+def plot_w_tau(weights: pd.DataFrame, path: Path, of: str = "") -> bool:
     """Fig. 4: w_tau (direct torque vs PD torque weight) over training, proposed policies."""
     curves = {k: v for k, v in weight_curves(weights, W_TAU).items() if k[2] == "proposed"}  # k[3]: a seed in progress
     return _plot_curves(curves, "w_tau [-] (direct torque vs PD torque)",
-                        "Fig. 4: torque / position weight during training (mean over robots)", path)
+                        "Fig. 4: torque / position weight during training (mean over robots)" + of, path)
 
 
 def plot_torque_contacts(tr: pd.DataFrame, path: Path, window_s: float = 4.0, robot: int | None = None) -> bool:

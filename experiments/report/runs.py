@@ -283,9 +283,9 @@ def load_all_traces(root: Path, task: str, terrain: str, controller: str,
 
 
 def load_traces(root: Path, task: str, terrain: str, controller: str, tag: str = "none",
-                seed: int | None = None) -> pd.DataFrame | None:
+                seed: int | None = None, setting: str | None = None) -> pd.DataFrame | None:
     """traces.csv of one eval (the lowest seed that has it, unless seed is given), with a seed column."""
-    all_ = load_all_traces(root, task, terrain, controller, tag)
+    all_ = load_all_traces(root, task, terrain, controller, tag, setting)
     if seed is not None:
         return all_.get(int(seed))
     return all_[min(all_)] if all_ else None
