@@ -95,7 +95,8 @@ class Config:
     checkpoint: Optional[str] = None  # evaluate: the model_<it>.pt or exported policy
     ablation: str = "none"
     run_name: str = ("${a1.run_name:${task.name},${terrain.name},${controller.name},${env.sim.engine},${actuator.name},"
-                     "${terrain.friction},${terrain.restitution}}")
+                     "${terrain.friction},${terrain.restitution},"
+                     "${a1.arch:${controller.granularity},${train.recipe},${train.actor}}}")
 
 
 # The physics of the paper tables: a run on other physics says so in its name and its command.
@@ -130,16 +131,48 @@ def override_args(overrides: dict[str, Any]) -> str:
 
 
 def run_name(task: str, terrain: str, controller: str, engine: str = "pybullet", actuator: str = "a1_motor",
-             friction: float = 10.0, restitution: float = 0.0) -> str:
+             friction: float = 10.0, restitution: float = 0.0, arch: str = "") -> str:
     """A training run's directory name: <task>_<terrain>_<controller>, then a part for each
     way its physics differs from the tables' (PyBullet, a1_motor, the paper's ground), in
-    TABLES_PHYSICS order: ``dash_flat_proposed_mujoco_a1_dc_motor_friction1.6``."""
+    TABLES_PHYSICS order, then ``arch`` (``arch_part``: a network other than the paper's):
+    ``dash_flat_proposed_mujoco_a1_dc_motor_friction1.6``, ``..._mujoco_a1_dc_motor_leg``."""
     extra = "".join(physics_part(k, v) for k, v in other_physics(engine, actuator, friction, restitution).items())
-    return f"{task}_{terrain}_{controller}{extra}"
+    return f"{task}_{terrain}_{controller}{extra}{arch}"
+
+
+def _dims(d) -> str:
+    return "x".join(str(int(x)) for x in d) or "0"
+
+
+def arch_part(granularity: str = "robot", recipe: str | None = None, actor=None) -> str:
+    """The run-name part of a network other than the paper's: ``_<granularity>`` for weights
+    per leg or joint, ``_mlp<h1>x<h2>...`` for other hidden sizes than the recipe's actor
+    (conf/train/<recipe>.yaml), ``_heads<trunk>-p<position head>-t<torque head>`` for a head
+    per controller group (a1_softmix.heads); '' for the paper's."""
+    out = "" if granularity in (None, "robot") else f"_{granularity}"
+    if actor is None or recipe is None:
+        return out
+    a = actor if isinstance(actor, dict) else OmegaConf.to_container(actor, resolve=True)
+    path = CONF_DIR / "train" / f"{recipe}.yaml"
+    base = OmegaConf.to_container(OmegaConf.load(path).actor, resolve=True) if path.is_file() else {}
+    if a.get("trunk_dims") is not None:
+        heads = a.get("head_dims") or {}
+        return out + "_heads" + _dims(a["trunk_dims"]) + "".join(f"-{k[0]}{_dims(v)}" for k, v in sorted(heads.items()))
+    if a.get("hidden_dims") is not None and list(a["hidden_dims"]) != list(base.get("hidden_dims") or []):
+        return out + "_mlp" + _dims(a["hidden_dims"])
+    return out
+
+
+def arch_of(cfg) -> str:
+    """arch_part of a composed or saved config."""
+    return arch_part(OmegaConf.select(cfg, "controller.granularity", default="robot"),
+                     OmegaConf.select(cfg, "train.recipe", default=None), OmegaConf.select(cfg, "train.actor", default=None))
 
 
 if not OmegaConf.has_resolver("a1.run_name"):
     OmegaConf.register_new_resolver("a1.run_name", run_name)
+if not OmegaConf.has_resolver("a1.arch"):
+    OmegaConf.register_new_resolver("a1.arch", arch_part)
 
 
 def compose_config(overrides=(), config_name: str = "config"):

@@ -25,8 +25,8 @@ import torch
 from omegaconf import OmegaConf
 
 from a1_softmix import cli, heads, physics_setup, robot, rundir, sanity
-from a1_softmix.config import (CONF_DIR, batch_spec, fixed_command, physics_of, physics_part, register_configs, run_name,
-                               validate)
+from a1_softmix.config import (CONF_DIR, arch_of, batch_spec, fixed_command, physics_of, physics_part, register_configs,
+                               run_name, validate)
 from a1_softmix.control.stack import stack_layout
 from a1_softmix.envs.pool import RobotPool
 from a1_softmix.envs.vecenv import count_nonfinite_actions
@@ -55,6 +55,12 @@ def _trained(cfg, trained: dict | None) -> dict:
     where it names them (the checkpoint's record), else the config's."""
     now = physics_setup.of_config(cfg)
     return {k: (trained or {}).get(k, now[k]) for k in physics_setup.EVAL_MAY_CHANGE}
+
+
+def _arch(cfg, trained: dict | None) -> str:
+    """The network part of the run's name (config.arch_part): the checkpoint's where it has a
+    record (``trained["arch"]``), else the config's."""
+    return (trained or {}).get("arch", arch_of(cfg))
 
 
 def eval_tag(cfg, trained: dict | None = None, ckpt_suffix: str = "") -> str:
@@ -151,6 +157,9 @@ def overrides_from_checkpoint(argv: list[str]) -> list[str]:
                           f"add +task=velocity or +task=dash")
     extra = [f"+task={saved.task.name}"]
     extra += [f"{g}={saved[g].name}" for g in ("terrain", "controller") if g not in given]
+    granularity = OmegaConf.select(saved, "controller.granularity", default=None)
+    if granularity is not None and "controller.granularity" not in given:  # the policy's action size
+        extra.append(f"controller.granularity={granularity}")
     if "seed" not in given and saved.get("seed") is not None:  # the run's own seed<N> directory
         extra.append(f"seed={saved.seed}")
     return [*argv, *extra]
@@ -208,7 +217,7 @@ def default_checkpoint(cfg, trained: dict | None = None) -> Path:
     floor) finds, and writes beside, the run it checks."""
     t = _trained(cfg, trained)
     name = run_name(cfg.task.name, cfg.terrain.name, cfg.controller.name, t["env.sim.engine"], cfg.actuator.name,
-                    t["terrain.friction"], t["terrain.restitution"])
+                    t["terrain.friction"], t["terrain.restitution"], _arch(cfg, trained))
     return Path("runs") / cfg.scale / name / f"seed{cfg.seed}" / "policy.pt"
 
 
@@ -344,7 +353,7 @@ def main(cfg) -> dict:
         saved = saved_config(ckpt)
         if saved is not None:
             cfg = match_checkpoint(cfg, saved, ckpt, rundir.given_overrides())
-            trained = physics_setup.of_config(saved)
+            trained = {**physics_setup.of_config(saved), "arch": arch_of(saved)}
         actor_cfg = heads.actor_config(OmegaConf.to_container(cfg.train.actor, resolve=True), stack)
         policy = load_policy(ckpt, OBS_DIM, stack.action_dim, actor_cfg)
     out_dir = output_dir(cfg, ckpt, saved, trained)

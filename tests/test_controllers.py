@@ -14,7 +14,7 @@ from a1_softmix import kinematics, robot
 from a1_softmix.control import base
 from a1_softmix.control.ik import IKController
 from a1_softmix.control.joint_position import JointPositionController
-from a1_softmix.control.stack import LOGIT_CLIP, ControllerStack, PDGains, StackConfig
+from a1_softmix.control.stack import LOGIT_CLIP, ControllerStack, PDGains, StackConfig, stack_layout
 from a1_softmix.control.torque import TorqueController
 from a1_softmix.errors import ConfigError
 from a1_softmix.sim.state import RobotState
@@ -238,6 +238,11 @@ def test_leg_granularity_weights_each_leg_separately(proposed_case):
     tol = 3 * EPS * 110.0
     np.testing.assert_allclose(tau[:, [0, 2]], jp[:, [0, 2]], atol=tol)
     np.testing.assert_allclose(tau[:, [1, 3]], ik[:, [1, 3]], atol=tol)
+    # the per-leg weights the figures read: w_pos 1 on FR and RR, 0 on FL and RL (to EPS)
+    w = stack.weights()
+    assert [round(float(w[f"joint_position@{leg}"][0]), 4) for leg in ("FR", "FL", "RR", "RL")] == [1.0, 0.0, 1.0, 0.0]
+    assert w["joint_position"][0] == pytest.approx(0.5, abs=1e-4)  # their mean over the robot
+    assert list(w) == list(stack_layout(_cfg("proposed", granularity="leg")).weight_names)
 
 
 def test_no_torque_ablation_zeroes_the_torque_path_and_gives_pd_full_weight(proposed_case):

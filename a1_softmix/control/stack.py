@@ -118,6 +118,8 @@ def stack_layout(cfg: StackConfig | Any) -> StackLayout:
     parts = [(n, int(c.action_dim)) for n, c in classes.items()]
     parts += [(f"logits/{g[0]}", (len(g) - 1) * slots if soft else 0) for g in groups]
     weight_names = [n for g in groups if soft and len(g) > 1 for n in g]
+    if slots > 1:  # weights per leg (or joint): each member's mean over each leg's joints too
+        weight_names += [f"{n}@{leg}" for g in groups if soft and len(g) > 1 for n in g for leg in robot.LEGS]
     metric_names = list(dict.fromkeys(m for c in classes.values() for m in c.metric_names))
     return StackLayout(tuple(parts), tuple(weight_names), tuple(metric_names),
                        any(c.needs_base_state for c in classes.values()))
@@ -175,6 +177,7 @@ class ControllerStack:
             self.members[name] = cls(num_envs, _make_params(cls, name, params), dt)
             self.members[name].tau_limits = np.asarray(tau_limits, dtype=float)
         slots = GRANULARITY_SLOTS[cfg.granularity]
+        self.layout_slots = slots
         pos = [n for n, m in self.members.items() if m.kind == "position"]
         tq = [n for n, m in self.members.items() if m.kind == "torque"]
         self.position = _Group(pos, num_envs, cfg.mix, slots) if pos else None
@@ -239,13 +242,17 @@ class ControllerStack:
 
     def weights(self) -> dict[str, np.ndarray]:
         """Member name -> (n,) mean weight over joints (the figures' w_pos, w_tau), for
-        groups whose weights are learned (mix: soft, two or more members)."""
-        out = {}
+        groups whose weights are learned (mix: soft, two or more members); with weights per leg
+        or joint, also '<member>@<leg>' -> (n,) its mean over that leg's joints (StackLayout)."""
+        out, legs = {}, {}
         for g in self._groups():
             if g.k > 1 and g.mix == "soft":
                 for i, name in enumerate(g.names):
                     out[name] = g.weights[:, i].mean(axis=1)
-        return out
+                    if self.layout_slots > 1:  # (n, 12) -> per leg, as StackLayout.weight_names
+                        per_leg = g.weights[:, i].reshape(-1, robot.NUM_LEGS, robot.JOINTS_PER_LEG).mean(axis=2)
+                        legs.update({f"{name}@{leg}": per_leg[:, j] for j, leg in enumerate(robot.LEGS)})
+        return {**out, **legs}
 
     def metrics(self) -> dict[str, float]:
         out: dict[str, float] = {}

@@ -52,6 +52,7 @@ def _other_physics() -> re.Pattern:
     parts = [re.escape(e) for e in ENGINES if e != "pybullet"]
     parts += [re.escape(a) for a in group_options("actuator") if a != "a1_motor"]
     parts += [r"friction[0-9.e+-]+", r"restitution[0-9.e+-]+"]  # config.RUN_NAME_PARTS of the ground
+    parts += ["leg", "joint", r"mlp[0-9x]+", r"heads[0-9x]+(-[a-z][0-9x]+)*"]  # config.arch_part: another network
     return re.compile("(" + "|".join(f"_{p}" for p in parts) + ")+$")
 
 

@@ -30,7 +30,10 @@ def test_proposed_per_leg_layout_by_hand():
     assert {k: (v.start, v.stop) for k, v in layout.action_slices().items()} == {
         "joint_position": (0, 12), "ik": (12, 24), "torque": (24, 36),
         "logits/joint_position": (36, 40), "logits/torque": (40, 44)}
-    assert layout.weight_names == ("joint_position", "ik", "torque", "pd")
+    # each member's mean weight, then its mean over each leg's joints (the per-leg figures)
+    legs = ("FR", "FL", "RR", "RL")
+    assert layout.weight_names == ("joint_position", "ik", "torque", "pd",
+                                   *[f"{m}@{leg}" for m in ("joint_position", "ik", "torque", "pd") for leg in legs])
     assert layout.metric_names == () and not layout.needs_base_state
 
 
