@@ -175,3 +175,71 @@ def setting_of(physics_overrides: dict) -> str | None:
 def iterations(scale: str) -> int:
     """PPO iterations of every training at this scale (conf/scale/<scale>.yaml's train.max_iterations)."""
     return int(yaml.safe_load((SCALES / f"{scale}.yaml").read_text())["train"]["max_iterations"])
+
+
+# ----------------------------------------------------------------------------- open questions
+# The paper's own open questions and the weight granularity (issue 41), each arm trained under
+# OPEN_SETTING beside that setting's own cells (the paper's network: the reference), seeds 1-3.
+OPEN_SETTING = "motor_physics"
+QUESTIONS = {
+    "granularity": ("Its weights are one pair per robot, though nothing in the method says so (issue 41): are "
+                    "weights per leg or per joint better?"),
+    "fourth_controller": ("\"adding more potentially helpful low level controller will enlarge the action space, "
+                          "which will cause the network harder to train\" (Discussions)"),
+    "size": "\"The balance between more controllers and network size should be investigated\" (Discussions)",
+    "depth": ("\"different controllers represent different levels of complexity ... and should require different "
+              "depth of network\" (Discussions)"),
+}
+OPEN_SEEDS = {"paper": (1, 2, 3), "smoke": (1,)}
+HALF, DOUBLE = "train.actor.hidden_dims=[128,64,32]", "train.actor.hidden_dims=[512,256,128]"
+UNEVEN, DASH = ("velocity", "uneven"), ("dash", "flat")
+
+
+@dataclass(frozen=True)
+class Variant:
+    """One arm of an open question: ``cells`` trained under OPEN_SETTING with ``overrides``."""
+
+    question: str
+    label: str
+    cells: tuple[tuple[str, str, str], ...]
+    overrides: tuple[str, ...] = ()
+    seeds: dict = None
+
+    def run_name(self, task: str, terrain: str, controller: str) -> str:
+        """The run directory name (config.run_name of the composed config)."""
+        from a1_softmix.config import compose_config
+
+        cfg = compose_config([f"+task={task}", f"terrain={terrain}", f"controller={controller}",
+                              *SETTINGS[OPEN_SETTING].overrides, *self.overrides])
+        return str(cfg.run_name)
+
+
+VARIANTS = (
+    Variant("granularity", "weights per leg", ((*UNEVEN, "proposed"), (*DASH, "proposed")),
+            ("controller.granularity=leg",), OPEN_SEEDS),
+    Variant("granularity", "weights per joint", ((*UNEVEN, "proposed"), (*DASH, "proposed")),
+            ("controller.granularity=joint",), OPEN_SEEDS),
+    Variant("fourth_controller", "four controllers (+ foot force)",
+            ((*UNEVEN, "proposed_foot_force"), (*DASH, "proposed_foot_force")), (), OPEN_SEEDS),
+    Variant("size", "half width [128, 64, 32], three controllers", ((*UNEVEN, "proposed"),), (HALF,), OPEN_SEEDS),
+    Variant("size", "double width [512, 256, 128], three controllers", ((*UNEVEN, "proposed"),), (DOUBLE,), OPEN_SEEDS),
+    Variant("size", "half width [128, 64, 32], four controllers", ((*UNEVEN, "proposed_foot_force"),), (HALF,),
+            OPEN_SEEDS),
+    Variant("size", "double width [512, 256, 128], four controllers", ((*UNEVEN, "proposed_foot_force"),), (DOUBLE,),
+            OPEN_SEEDS),
+    Variant("depth", "a head per controller group, the torque head one layer deeper", ((*DASH, "proposed"),),
+            ("+actor=group_heads",), OPEN_SEEDS),
+)
+# Each question's reference arms: the setting's own cells (the paper's network and three
+# controllers), and for the network size the four-controller mix at the paper's width.
+REFERENCES = {
+    "granularity": ((*UNEVEN, "proposed"), (*DASH, "proposed")),
+    "fourth_controller": ((*UNEVEN, "proposed"), (*DASH, "proposed")),
+    "size": ((*UNEVEN, "proposed"),),
+    "depth": ((*DASH, "proposed"),),
+}
+
+
+def open_trainings(scale: str) -> list[tuple[Variant, tuple[str, str, str], int]]:
+    """(variant, cell, seed) of every open-question training at this scale."""
+    return [(v, c, s) for v in VARIANTS for c in v.cells for s in v.seeds[scale]]

@@ -113,7 +113,37 @@ def setting_stages(st: Setting, scale: str) -> list[Stage]:
     return out
 
 
-def stages(scale: str, out: Path, settings: tuple[str, ...] = tuple(SETTINGS)) -> list[Stage]:
+def open_question_stages(scale: str) -> list[Stage]:
+    """The open questions' trainings (plan.VARIANTS, under plan.OPEN_SETTING, two at a time)
+    and their evaluations in each of the setting's engines."""
+    st, s = SETTINGS[plan_mod.OPEN_SETTING], f"scale={scale}"
+    paper = scale == "paper"
+    ground = [o for o in st.overrides if not o.startswith("env.sim.engine=")]
+    out = []
+    for v in plan_mod.VARIANTS:
+        groups: dict[tuple, list] = {}
+        for t, tr, c in v.cells:
+            groups.setdefault((t, tr), []).append(c)
+        seeds = "seed=" + ",".join(map(str, v.seeds[scale]))
+        for (t, tr), ctrls in groups.items():
+            cell = [f"+task={t}", f"terrain={tr}", "controller=" + ",".join(ctrls), seeds, *v.overrides]
+            n = len(ctrls) * len(v.seeds[scale])
+            out.append(Stage(f"train {t}/{tr}/{','.join(ctrls)}, {v.label} ({v.question})",
+                             ["-m", "a1_softmix.train", "-m", *SIDE_BY_SIDE, *cell, *st.overrides, s],
+                             0.35 * n if paper else 15 + 20 * n))
+            for engine in st.engines:
+                out.append(Stage(f"evaluate {t}/{tr}/{','.join(ctrls)}, {v.label}, in {engine}",
+                                 ["-m", "a1_softmix.evaluate", "-m", *cell, *ground, f"env.sim.engine={engine}",
+                                  f"eval.trained_engine={st.engine}", s],
+                                 (0.02 if engine == "mujoco" else 0.05) * n if paper else 8 + 6 * n))
+    return out
+
+
+OPEN_QUESTIONS = "open_questions"  # settings=...,open_questions: the issue-41 stages (under plan.OPEN_SETTING)
+CHOICES = (*SETTINGS, OPEN_QUESTIONS)
+
+
+def stages(scale: str, out: Path, settings: tuple[str, ...] = CHOICES) -> list[Stage]:
     """The pipeline's stages: the tables' setting, then each other setting of plan.SETTINGS
     (``setting_stages``), then the report, for the settings named. Costs: at paper scale the
     trainings' hours dominate (relative s/it per cell, docs/speed.md); at smoke scale every job
@@ -160,7 +190,9 @@ def stages(scale: str, out: Path, settings: tuple[str, ...] = tuple(SETTINGS)) -
         *[Stage(f"{e.name} in MuJoCo (sim-to-sim)", [*e.argv, "env.sim.engine=mujoco", "eval.trained_engine=pybullet"],
                 0.5 * e.cost) for e in evaluations],
     ] if "tables" in settings else []
-    others = [x for name in settings if name != "tables" for x in setting_stages(SETTINGS[name], scale)]
+    others = [x for name in settings if name in SETTINGS and name != "tables" for x in setting_stages(SETTINGS[name], scale)]
+    if OPEN_QUESTIONS in settings:
+        others += open_question_stages(scale)
     return [
         *tables,
         *others,
@@ -241,18 +273,18 @@ def main(argv: list[str]) -> int:
     unknown = [a for a in argv if a.split("=", 1)[0] not in ("scale", "out", "settings") or "=" not in a]
     if unknown:
         print(f"error: {unknown[0]}: unknown argument; allowed: scale=paper|smoke, out=<dir>, "
-              f"settings=<a,b of {','.join(SETTINGS)}>", file=sys.stderr)
+              f"settings=<a,b of {','.join(CHOICES)}>", file=sys.stderr)
         return 2
     opts = dict(a.split("=", 1) for a in argv)
     scale = opts.get("scale", "paper")
     if scale not in ("paper", "smoke"):
         print(f"error: scale={scale}: allowed: paper, smoke", file=sys.stderr)
         return 2
-    chosen = tuple(x for x in opts.get("settings", "").split(",") if x) or tuple(SETTINGS)
-    bad = [x for x in chosen if x not in SETTINGS]
+    chosen = tuple(x for x in opts.get("settings", "").split(",") if x) or CHOICES
+    bad = [x for x in chosen if x not in CHOICES]
     if bad:
-        print(f"error: settings={opts['settings']}: {bad[0]!r} is no setting; allowed: {', '.join(SETTINGS)} "
-              f"(experiments/plan.py SETTINGS)", file=sys.stderr)
+        print(f"error: settings={opts['settings']}: {bad[0]!r} is no setting; allowed: {', '.join(CHOICES)} "
+              f"(experiments/plan.py SETTINGS, and its open questions)", file=sys.stderr)
         return 2
     out = Path(opts.get("out", ROOT / "results" if scale == "paper" else SMOKE_DIR / "results")).resolve()
     cwd = work_dir(scale)

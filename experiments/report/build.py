@@ -15,6 +15,7 @@ from .motor_physics import MOTOR_INTRO, motor_physics_markdown, motor_physics_ro
 from .sim_to_sim import claims_engines_markdown, trained_in_mujoco_markdown, trained_in_mujoco_rows
 from . import evidence as E
 from .beyond import beyond_markdown, beyond_rows
+from .open_questions import write_open_questions
 from . import figures as F
 from . import legacy as L
 from . import marks
@@ -87,6 +88,7 @@ def build(runs_root: Path, out: Path, legacy_root: Path | None = None, scale: st
     by_set = {ev: (claims if ev.setting == "tables" else E.claims_of(runs_root, ev)) for ev in E.evidence_sets()}
     robust_rows = E.answer(by_set)
     write_runs_md(out, command, summaries, metrics, fw)
+    write_open_questions(runs_root, out, command)
     write_sanity_md(out, command, metrics)
     prog = progress(metrics, runs_root, out / "in_progress", scale, tuple(plan.SETTINGS))
     prog_md = progress_markdown(prog, scale, summaries)

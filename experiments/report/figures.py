@@ -262,3 +262,44 @@ def plot_tables(metrics: pd.DataFrame, t3: pd.DataFrame, t4: pd.DataFrame, path:
     fig.savefig(path, dpi=DPI)
     plt.close(fig)
     return True
+
+
+def plot_weights_per_leg(weights: dict[str, pd.DataFrame], traces: dict[str, pd.DataFrame], path: Path,
+                         member: str = "torque") -> bool:
+    """Issue 41's granularity figure: left, each leg's ``member`` weight over training (mean over
+    the seeds of each arm: ``weights`` label -> weights.csv rows with <member>@<leg> columns);
+    right, at evaluation, each leg's weight while that foot is in contact and in flight
+    (``traces`` label -> traces.csv rows with w_<member>@<leg> and contact_<leg>)."""
+    weights = {k: v for k, v in weights.items() if v is not None and f"{member}@{LEGS[0]}" in v}
+    traces = {k: v for k, v in traces.items() if v is not None and f"w_{member}@{LEGS[0]}" in v}
+    if not weights and not traces:
+        return False
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(12, 4))
+    styles = ["-", "--", ":", "-."]
+    for j, (label, w) in enumerate(weights.items()):
+        mean = w.groupby("env_step").mean(numeric_only=True)
+        for i, leg in enumerate(LEGS):
+            a1.plot(mean.index, mean[f"{member}@{leg}"], color=f"C{i}", ls=styles[j % 4], lw=1.2,
+                    label=f"{leg}, {label}")
+    a1.set_xlabel("training env steps per robot (policy steps of 0.02 s)")
+    a1.set_ylabel(f"w_{member} of the leg [-]")
+    a1.set_ylim(-0.02, 1.02)
+    a1.set_title("per-leg weight during training (mean over robots and seeds)", fontsize=9)
+    a1.grid(alpha=0.3)
+    a1.legend(fontsize=6, ncol=2)
+    width = 0.8 / max(1, 2 * len(traces))
+    for j, (label, tr) in enumerate(traces.items()):
+        for k, (state, on) in enumerate((("contact", 1), ("flight", 0))):
+            vals = [tr.loc[tr[f"contact_{leg}"] == on, f"w_{member}@{leg}"].mean() for leg in LEGS]
+            x = np.arange(len(LEGS)) + (2 * j + k - len(traces) + 0.5) * width
+            a2.bar(x, vals, width, color=f"C{2 * j + k}", label=f"{label}: foot in {state}")
+    a2.set_xticks(range(len(LEGS)), LEGS)
+    a2.set_ylabel(f"mean w_{member} of the leg at evaluation [-]")
+    a2.set_title("is a leg's torque weight higher while its foot is down?", fontsize=9)
+    a2.grid(alpha=0.3, axis="y")
+    if traces:
+        a2.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(path, dpi=DPI, bbox_inches="tight")
+    plt.close(fig)
+    return True

@@ -358,6 +358,10 @@ def write_readme(out: Path, command: str, summaries, metrics, t3, t4, figures: d
                   " the dash cells under the motor physics on μ 0.8 at the toe (`terrain.friction=1.6`, MuJoCo"
                   " Menagerie's A1 foot) beside the same cells on the paper's μ 5, each evaluated in both engines"
                   " (`make reproduce SETTINGS=motor_physics_mu0.8`):", "", beyond]
+    if (out / "open_questions.md").exists():
+        lines += ["The paper's open questions (more controllers against network size, depth per controller) and"
+                  " the weight granularity, each answered over three seeds under the motor physics:"
+                  " [open_questions.md](open_questions.md).", ""]
     if extra is not None and not extra.empty:
         lines += ["## Beyond the paper's tables", "", "Other controllers on the same protocol (no paper numbers to compare):", "",
                   extra_markdown(extra).split("\n\n", 1)[1].rstrip("\n") + "\n",
