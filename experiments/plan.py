@@ -8,6 +8,7 @@ params), so adding a controller to a sweep adds it to the plan.
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -207,11 +208,15 @@ class Variant:
 
     def run_name(self, task: str, terrain: str, controller: str) -> str:
         """The run directory name (config.run_name of the composed config)."""
-        from a1_softmix.config import compose_config
+        return _composed_run_name((f"+task={task}", f"terrain={terrain}", f"controller={controller}",
+                                   *SETTINGS[OPEN_SETTING].overrides, *self.overrides))
 
-        cfg = compose_config([f"+task={task}", f"terrain={terrain}", f"controller={controller}",
-                              *SETTINGS[OPEN_SETTING].overrides, *self.overrides])
-        return str(cfg.run_name)
+
+@functools.lru_cache(maxsize=None)
+def _composed_run_name(overrides: tuple[str, ...]) -> str:
+    from a1_softmix.config import compose_config
+
+    return str(compose_config(list(overrides)).run_name)
 
 
 VARIANTS = (

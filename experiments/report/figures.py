@@ -297,8 +297,9 @@ def plot_weights_per_leg(weights: dict[str, pd.DataFrame], traces: dict[str, pd.
     a2.set_ylabel(f"mean w_{member} of the leg at evaluation [-]")
     a2.set_title("is a leg's torque weight higher while its foot is down?", fontsize=9)
     a2.grid(alpha=0.3, axis="y")
+    a2.set_ylim(0.0, 1.2)  # room above the bars for the legend
     if traces:
-        a2.legend(fontsize=7)
+        a2.legend(fontsize=7, loc="upper center", ncol=2)
     fig.tight_layout()
     fig.savefig(path, dpi=DPI, bbox_inches="tight")
     plt.close(fig)

@@ -86,10 +86,13 @@ def answer(rows: list[dict]) -> str:
     """One sentence: each arm against the reference of its cell in the training engine."""
     st = plan.SETTINGS[plan.OPEN_SETTING]
     mine = [r for r in rows if r["engine"] == st.engine]
-    refs = {r["cell"]: r for r in mine if r["arm"].startswith("reference")}
+    def task_terrain(r):  # an arm is compared with the reference on its task and terrain
+        return tuple(r["cell"].split("/")[:2])
+
+    refs = {task_terrain(r): r for r in mine if r["arm"].startswith("reference")}
     parts = []
     for r in mine:
-        ref = refs.get(r["cell"])
+        ref = refs.get(task_terrain(r))
         if r["arm"].startswith("reference") or ref is None:
             continue
         if not r["returns"] or not ref["returns"]:
