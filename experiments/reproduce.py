@@ -90,7 +90,7 @@ def setting_stages(st: Setting, scale: str) -> list[Stage]:
         argv = ["-m", "a1_softmix.train", "-m", *SIDE_BY_SIDE, f"+task={t}", f"terrain={tr}",
                 "controller=" + ",".join(ctrls), seeds(sd), *phys, s]
         out.append(Stage(f"train {t}/{tr}/{','.join(ctrls)} under {st.name} (seeds {','.join(map(str, sd))})", argv,
-                         0.35 * n if paper else 15 + 20 * n))
+                         0.35 * n if paper else 14 + 4 * n))
     for engine in st.engines:
         where = f"under {st.name} in {engine}"
         ev = ["-m", "a1_softmix.evaluate", "-m", *ground, f"env.sim.engine={engine}", s]
@@ -99,17 +99,17 @@ def setting_stages(st: Setting, scale: str) -> list[Stage]:
             n = len(ctrls) * len(sd)
             out.append(Stage(f"evaluate {t}/{tr}/{','.join(ctrls)} {where}",
                              [*ev, f"+task={t}", f"terrain={tr}", "controller=" + ",".join(ctrls), seeds(sd),
-                              f"eval.trained_engine={st.engine}"], per * n if paper else 8 + 6 * n))
+                              f"eval.trained_engine={st.engine}"], per * n if paper else 6 + 3 * n))
             if "proposed" in ctrls:
                 out.append(Stage(f"evaluate the no-torque ablation of {t}/{tr}/proposed {where}",
                                  [*ev, f"+task={t}", f"terrain={tr}", "controller=proposed", "ablation=no_torque",
                                   seeds(sd), f"eval.trained_engine={st.engine}"],
-                                 per * len(sd) if paper else 8 + 6 * len(sd)))
+                                 per * len(sd) if paper else 6 + 3 * len(sd)))
         if st.mpc:
             k = len(MPC_EVAL_SEEDS[scale])
             out.append(Stage(f"evaluate the MPC (velocity x flat,uneven x {k} eval seeds) {where}",
                              [*ev, "+experiment=mpc", "eval.seed=" + ",".join(map(str, MPC_EVAL_SEEDS[scale]))],
-                             (0.9 if engine == "pybullet" else 0.3) if paper else 10 + 32 * k))
+                             (0.9 if engine == "pybullet" else 0.3) if paper else 8 + 6 * k))
     return out
 
 
@@ -130,12 +130,12 @@ def open_question_stages(scale: str) -> list[Stage]:
             n = len(ctrls) * len(v.seeds[scale])
             out.append(Stage(f"train {t}/{tr}/{','.join(ctrls)}, {v.label} ({v.question})",
                              ["-m", "a1_softmix.train", "-m", *SIDE_BY_SIDE, *cell, *st.overrides, s],
-                             0.35 * n if paper else 15 + 20 * n))
+                             0.35 * n if paper else 20 + 2 * n))
             for engine in st.engines:
                 out.append(Stage(f"evaluate {t}/{tr}/{','.join(ctrls)}, {v.label}, in {engine}",
                                  ["-m", "a1_softmix.evaluate", "-m", *cell, *ground, f"env.sim.engine={engine}",
                                   f"eval.trained_engine={st.engine}", s],
-                                 (0.02 if engine == "mujoco" else 0.05) * n if paper else 8 + 6 * n))
+                                 (0.02 if engine == "mujoco" else 0.05) * n if paper else 10 + n))
     return out
 
 

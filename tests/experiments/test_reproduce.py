@@ -69,5 +69,5 @@ def test_the_smoke_check_trains_evaluates_and_reports_under_scratch_smoke_apart_
     assert reproduce.work_dir("smoke") == reproduce.SMOKE_DIR and reproduce.work_dir("paper") == reproduce.ROOT
     assert not any(str(reproduce.ROOT / "runs") in " ".join(st.argv) for st in plan)
     # at smoke scale a stage costs its measured seconds: none at nothing, a few minutes in all
-    # (every setting of plan.SETTINGS: the tables' stages about 13 min of estimate, the others about 21)
-    assert min(st.cost for st in plan) >= 1 and 2 * 60 < sum(st.cost for st in plan) < 40 * 60  # seconds
+    # (the tables' stages, every other setting of plan.SETTINGS and the open questions)
+    assert min(st.cost for st in plan) >= 1 and 2 * 60 < sum(st.cost for st in plan) < 30 * 60  # seconds
