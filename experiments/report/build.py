@@ -22,7 +22,8 @@ from . import marks
 from experiments import plan
 
 from .progress import progress, progress_markdown
-from .readme import (banner, is_pipeline_check, provenance, report_command, write_claims_md, write_progress_md,
+from .readme import (banner, is_pipeline_check, provenance, report_command, trained_in_mujoco_section, write_claims_md,
+                     write_progress_md,
                      write_readme, write_runs_md, write_sanity_md)
 from .runs import load_all_traces, load_metrics, load_summaries, load_traces, load_training, load_weights, seed_table
 from .tables import (extra_markdown, make_extra_table, make_table3, make_table4, seeds3, seeds4, seeds_extra,
@@ -103,6 +104,7 @@ def build(runs_root: Path, out: Path, legacy_root: Path | None = None, scale: st
     else:
         write_claims_md(out, command, claims, t3, t4, {ev: c for ev, c in by_set.items() if ev.setting != "tables"},
                         claims_engines_markdown(claims, metrics))
+    trained = trained_in_mujoco_markdown(trained_in_mujoco_rows(runs_root, metrics))
     motor_rows = motor_physics_rows(runs_root, out / "in_progress")
     motor = motor_physics_markdown(motor_rows)
     figs = setting_figures.get("motor_physics", {})
@@ -112,10 +114,11 @@ def build(runs_root: Path, out: Path, legacy_root: Path | None = None, scale: st
             + ("\n## Figures 3-6 under motor_physics (trained on MuJoCo; traces of its MuJoCo evaluations)\n\n"
                "Beside the tables' figures in [README.md](README.md); bands over the seeds trained so far.\n\n"
                + "".join(f"![{cap}]({n})\n\n" if ok else f"- {n}: not produced ({cap}).\n" for n, (ok, cap) in figs.items())
-               if figs else "") + f"\nMade by `{command}`.\n")
+               if figs else "") + ("\n" + trained_in_mujoco_section(trained) if trained else "")
+            + f"\nMade by `{command}`.\n")
     write_readme(out, command, summaries, metrics, t3, t4, figures, claims, extra, prog_md, fw=fw, contact=stats4,
                  scale=scale, motor=motor and motor_physics_markdown(motor_rows, table=False),
-                 trained=trained_in_mujoco_markdown(trained_in_mujoco_rows(runs_root, metrics)), robust=robust,
+                 trained=trained, robust=robust,
                  others=[(ev.label, E.view(runs_root, ev)) for ev in by_set if ev.setting != "tables"],
                  beyond=beyond_markdown(beyond_rows(runs_root)))
     if legacy_root is not None:

@@ -275,6 +275,19 @@ def _sanity_line(metrics: pd.DataFrame) -> str:
             + ": [sanity.md](sanity.md) lists each.")
 
 
+def trained_in_mujoco_section(trained: str) -> str:
+    """The cells trained on MuJoCo under the tables' actuator (sim_to_sim.trained_in_mujoco_markdown),
+    as a section of motor_physics.md."""
+    return "\n".join(["## The other way round: trained on MuJoCo", "",
+                      "Cells trained on MuJoCo under the tables' actuator, then evaluated on the protocol in MuJoCo"
+                      " and in PyBullet, MuJoCo → PyBullet; beside them the same cell trained on PyBullet (its"
+                      " PyBullet return, mean over seeds):", "", trained,
+                      "Trained with `python -m a1_softmix.train +task=<task> terrain=<terrain> controller=<c>"
+                      " env.sim.engine=mujoco` (paper scale, the seeds shown; not a make reproduce stage), evaluated"
+                      " with `python -m a1_softmix.evaluate` and the same overrides (eval/none) and with"
+                      " `checkpoint=<run>/seed<s>/policy.pt env.sim.engine=pybullet` (eval/none_pybullet).", ""])
+
+
 def write_readme(out: Path, command: str, summaries, metrics, t3, t4, figures: dict, claims,
                  extra: pd.DataFrame | None = None, progress_md: str | None = None, fw: pd.DataFrame | None = None,
                  contact: dict | None = None, scale: str = "paper", motor: str = "", trained: str = "",
@@ -334,14 +347,8 @@ def write_readme(out: Path, command: str, summaries, metrics, t3, t4, figures: d
         if not check:
             lines += ["Which of the tables' verdicts hold in MuJoCo: [claims.md](claims.md).", ""]
     if trained:
-        lines += ["### The other way round: trained on MuJoCo", "",
-                  "Cells trained on MuJoCo under the tables' actuator, then evaluated on the protocol in MuJoCo"
-                  " and in PyBullet, MuJoCo → PyBullet; beside them the same cell trained on PyBullet (its"
-                  " PyBullet return, mean over seeds):", "", trained,
-                  "Trained with `python -m a1_softmix.train +task=<task> terrain=<terrain> controller=<c>"
-                  " env.sim.engine=mujoco` (paper scale, the seeds shown; not a make reproduce stage), evaluated"
-                  " with `python -m a1_softmix.evaluate` and the same overrides (eval/none) and with"
-                  " `checkpoint=<run>/seed<s>/policy.pt env.sim.engine=pybullet` (eval/none_pybullet).", ""]
+        lines += ["Cells trained on MuJoCo under the tables' actuator, then evaluated in both engines:"
+                  " [motor_physics.md](motor_physics.md#the-other-way-round-trained-on-mujoco).", ""]
     if motor:
         lines += ["## The A1's motors as physics", "", motor,
                   "Trained and evaluated by make reproduce's stages of the motor_physics setting (experiments/plan.py"

@@ -1,0 +1,7 @@
+- checkpoint=results/runs/velocity_flat_proposed/seed1/policy.onnx
+- eval.num_workers=1
+- +task=velocity
+- terrain=flat
+- controller=proposed
+- controller.granularity=robot
+- seed=1
