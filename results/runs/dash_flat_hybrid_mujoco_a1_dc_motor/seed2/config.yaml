@@ -64,7 +64,7 @@ actuator:
   joint_speed_clamp: 100.0
 env:
   num_envs: 256
-  num_workers: 1
+  num_workers: 2
   sim:
     engine: mujoco
     dt: 0.0025
@@ -89,7 +89,7 @@ train:
   max_iterations: 2000
   num_steps_per_env: 24
   save_interval: 50
-  torch_threads: 1
+  torch_threads: 2
   weights_every_steps: 100
   export:
   - jit
