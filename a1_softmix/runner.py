@@ -109,7 +109,7 @@ class Runner(OnPolicyRunner):
 
     def load(self, path: str, load_cfg: dict | None = None, strict: bool = True, map_location=None) -> dict:
         """rsl-rl's OnPolicyRunner.load, on the file as checkpoints.read accepts it: rsl-rl
-        5.5.1's own load unpickles with weights_only=False, so it never sees the path."""
+        5.5.1's own load unpickles the whole file (it can run code), so it never sees the path."""
         loaded = checkpoints.read(path)
         if self.alg.load(loaded, load_cfg, strict):
             self.current_learning_iteration = loaded["iter"]

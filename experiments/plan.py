@@ -105,6 +105,11 @@ SETTINGS = {s.name: s for s in (
             mpc=False, table=False,
             about="motor physics on a ground of mu 0.8 at the toe (MuJoCo Menagerie's A1), not the paper's 5"),
 )}
+def answer_setting() -> str:
+    """The name of the setting whose verdicts are the robust answer (Setting.answer)."""
+    return next(n for n, st in SETTINGS.items() if st.answer)
+
+
 # The motor_physics cells whose seed 1 results/motor_physics.md sets beside the tables' cell.
 MOTOR_PHYSICS_CELLS = (("dash", "flat", "proposed"), ("dash", "flat", "hybrid"), ("velocity", "flat", "proposed"))
 

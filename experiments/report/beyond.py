@@ -11,11 +11,11 @@ from pathlib import Path
 from experiments import plan
 
 from . import marks
+from .evidence import ENGINE_LABEL
 from .runs import engine_view, load_metrics, seed_table
 from .stats import t_interval
 from .text import fmt, fmt_ci, md_table
 
-ENGINE_LABEL = {"pybullet": "PyBullet", "mujoco": "MuJoCo"}
 JOINT_KEYS = ("joint_speed_unclamped_p99_rad_s", "joint_speed_p99_rad_s")
 
 
@@ -29,7 +29,7 @@ def beyond_rows(runs_root: Path) -> list[dict]:
     """One dict per (setting, engine, cell) of every non-table setting and, for the same
     cells, of the answer setting: setting, engine, cell, mean_return, half (95% interval),
     mark, fall_rate, real_speed_m_s, joint_p99, seeds, ratio (proposed / hybrid there)."""
-    answer = next(n for n, st in plan.SETTINGS.items() if st.answer)
+    answer = plan.answer_setting()
     beyond = [n for n, st in plan.SETTINGS.items() if not st.table]
     if not beyond:
         return []

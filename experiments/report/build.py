@@ -88,12 +88,13 @@ def build(runs_root: Path, out: Path, legacy_root: Path | None = None, scale: st
     ]
     by_set = {ev: (claims if ev.setting == "tables" else E.claims_of(runs_root, ev)) for ev in E.evidence_sets()}
     robust_rows = E.answer(by_set)
-    write_runs_md(out, command, summaries, metrics, fw)
+    write_runs_md(out, command, summaries, metrics, fw,
+                  [(n, load_summaries(runs_root, n), load_metrics(runs_root, n)) for n in plan.SETTINGS if n != "tables"])
     write_open_questions(runs_root, out, command)
     write_sanity_md(out, command, metrics)
     prog = progress(metrics, runs_root, out / "in_progress", scale, tuple(plan.SETTINGS))
     prog_md = progress_markdown(prog, scale, summaries)
-    name = next(n for n, st in plan.SETTINGS.items() if st.answer)
+    name = plan.answer_setting()
     mine = prog[(prog.setting == name) & (prog.seed_kind == "seed")]
     robust = (E.evidence_markdown(by_set, robust_rows),
               E.robust_sentence(robust_rows, f"{int((mine.state == 'evaluated').sum())} of its {len(mine)} planned"

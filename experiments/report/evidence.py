@@ -78,7 +78,7 @@ def robust(verdicts: dict[str, str]) -> str:
 def answer(by_set: dict[EvidenceSet, list[tuple]]) -> list[tuple[int, str, str, str]]:
     """(number, title, robust verdict, what the tables said) per claim: the answer setting's
     engines' verdicts combined by ``robust``, and 'same' or 'differs: <tables' verdict>'."""
-    name = next(n for n, st in plan.SETTINGS.items() if st.answer)
+    name = plan.answer_setting()
     mine = [ev for ev in by_set if ev.setting == name]
     tables = [ev for ev in by_set if ev.setting == "tables"]
     out = []
@@ -104,7 +104,7 @@ def robust_sentence(robust_rows: list[tuple], progress: str) -> str:
     setting's plan they rest on (``progress``)."""
     from .summary import verdict_sentence
 
-    name = next(n for n, st in plan.SETTINGS.items() if st.answer)
+    name = plan.answer_setting()
     if all(r == "not measured" for _, _, r, _ in robust_rows):
         return f"Under the A1's motor physics in both engines ({name}): no claim is measured yet ({progress})."
     words = [(num, title, r if not r.startswith("depends") else "unclear") for num, title, r, _ in robust_rows]

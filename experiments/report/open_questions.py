@@ -19,12 +19,12 @@ import pandas as pd
 
 from experiments import plan
 
+from .beyond import JOINT_KEYS
+from .evidence import ENGINE_LABEL
 from .runs import _read_csv, sanity_of
 from .stats import interval_verdict, t_interval, welch_interval
 from .text import fmt, fmt_ci, md_table
 
-ENGINE_LABEL = {"pybullet": "PyBullet", "mujoco": "MuJoCo"}
-JOINT_KEYS = ("joint_speed_unclamped_p99_rad_s", "joint_speed_p99_rad_s")
 
 
 def _arms(question: str) -> list[tuple[str, tuple, str]]:

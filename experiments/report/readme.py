@@ -189,9 +189,10 @@ def provenance(command: str, summaries: pd.DataFrame, metrics: pd.DataFrame) -> 
             "commit: the per-seed table; every training session's commit: runs.md.")
 
 
-def write_runs_md(out: Path, command: str, summaries, metrics, fw) -> str:
+def write_runs_md(out: Path, command: str, summaries, metrics, fw, others=()) -> str:
     """results/runs.md: every run and evaluation the page's numbers come from, and the final weights.
-    command: the report command that made it (`report_command`)."""
+    command: the report command that made it (`report_command`); others: (setting, its
+    summaries, its metrics) of every other setting of experiments/plan.py, each a section."""
     text = "\n".join([
         "# Runs and evaluations behind results/README.md",
         "",
@@ -203,6 +204,8 @@ def write_runs_md(out: Path, command: str, summaries, metrics, fw) -> str:
         " weight, w_tau = direct-torque vs PD weight):",
         "",
         final_weights_markdown(fw),
+        *[f"\n## Runs of the `{name}` setting (experiments/plan.py SETTINGS)\n\n" + runs_markdown(s, m)
+          for name, s, m in others if not m.empty],
     ]) + "\n"
     (out / "runs.md").write_text(text)
     return text
