@@ -169,6 +169,20 @@ def arch_of(cfg) -> str:
                      OmegaConf.select(cfg, "train.recipe", default=None), OmegaConf.select(cfg, "train.actor", default=None))
 
 
+# Overrides that choose the network (arch_part's inputs): a run's command names them.
+ARCH_KEYS = ("controller.granularity", "train.actor", "actor")
+
+
+def arch_overrides(overrides) -> list[str]:
+    """The command-line overrides (Hydra's, as typed) among ``overrides`` that choose the
+    network: ``controller.granularity=leg``, ``train.actor.hidden_dims=[128,64,32]``,
+    ``+actor=group_heads``."""
+    def key(o: str) -> str:
+        return o.split("=", 1)[0].lstrip("+~")
+
+    return [o for o in overrides if any(key(o) == k or key(o).startswith(k + ".") for k in ARCH_KEYS)]
+
+
 if not OmegaConf.has_resolver("a1.run_name"):
     OmegaConf.register_new_resolver("a1.run_name", run_name)
 if not OmegaConf.has_resolver("a1.arch"):

@@ -18,6 +18,8 @@ from __future__ import annotations
 
 from omegaconf import OmegaConf
 
+from a1_softmix.config import arch_of
+
 # key -> the value of runs recorded before the key existed (commit 70948f3 and earlier for
 # the recipe and step; no run had rotors before actuator.armature, or another engine than
 # PyBullet before env.sim.engine). Order: the order of checks and of one-line errors.
@@ -73,8 +75,11 @@ def of_config(cfg) -> dict:
 
 
 def training_setup(cfg) -> dict:
-    """What a run is trained under beyond its name: the recipe and the physics."""
-    return {"train": str(cfg.train.recipe), **of_config(cfg)}
+    """What a run is trained under: the recipe, the physics and the network (``arch``:
+    config.arch_of, '' for the paper's). The run's name holds the network too, but a run
+    resumed in a directory of another name (``hydra.run.dir=``) must not load a checkpoint of
+    another shape; records from before ``arch`` was recorded are not checked for it."""
+    return {"train": str(cfg.train.recipe), **of_config(cfg), "arch": arch_of(cfg)}
 
 
 def recorded(record: dict | None) -> dict:

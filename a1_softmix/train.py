@@ -23,7 +23,7 @@ from omegaconf import OmegaConf
 from a1_softmix import cli, heads, physics_setup, rundir
 from a1_softmix.checkpoints import CheckpointError, checkpoints, newest_readable
 from a1_softmix.checkpoints import read as read_checkpoint
-from a1_softmix.config import batch_spec, override_args, physics_of, register_configs, validate
+from a1_softmix.config import ARCH_KEYS, arch_overrides, batch_spec, override_args, physics_of, register_configs, validate
 from a1_softmix.control.stack import stack_layout
 from a1_softmix.envs.pool import WorkerError
 from a1_softmix.envs.vecenv import A1VecEnv
@@ -56,9 +56,16 @@ def rsl_rl_config(cfg) -> dict:
 def check_setup(record: dict | None, now: dict, what, hint: str) -> None:
     """Raise a one-line ConfigError at the first key whose recorded value differs from now."""
     bad = physics_setup.mismatch(physics_setup.recorded(record), now)
-    if bad is not None:
-        key, was, value = bad
-        raise ConfigError(f"{key}={value}: {what} was trained with {key}={was}; {hint}")
+    if bad is None:
+        return
+    key, was, value = bad
+    if key == "arch":  # not one key: the network is chosen by config.ARCH_KEYS
+        def net(a: str) -> str:
+            return f"the network '{a.lstrip('_')}'" if a else "the paper's network"
+
+        raise ConfigError(f"{', '.join(ARCH_KEYS)}: this command trains {net(value)}, {what} was trained with "
+                          f"{net(was)}; {hint}")
+    raise ConfigError(f"{key}={value}: {what} was trained with {key}={was}; {hint}")
 
 
 def resolve_resume(cfg, run_dir: Path) -> tuple[Path | None, dict | None]:
@@ -250,7 +257,8 @@ def summarize(cfg, run_dir: Path, runner, wall_s: float) -> dict:
     return {
         "command": f"python -m a1_softmix.train +task={cfg.task.name} terrain={cfg.terrain.name} "
                    f"controller={cfg.controller.name} scale={cfg.scale} seed={cfg.seed}"
-                   + override_args(physics_of(cfg)),
+                   + override_args(physics_of(cfg))
+                   + "".join(f" {o}" for o in arch_overrides(HydraConfig.get().overrides.task)),
         "physics_overrides": physics_of(cfg),  # how its physics differs from the tables' (config.TABLES_PHYSICS)
         "scale": cfg.scale,
         "seed": cfg.seed,

@@ -194,3 +194,35 @@ def test_a_checkpoint_without_rotors_refuses_to_resume_with_them():
     check_setup({"recipe": "isaacgymenvs", "setup": NOW}, {**NOW, "actuator.armature": 0.0}, "model_3.pt", "")
     with pytest.raises(ConfigError, match="actuator.armature=0.01: model_3.pt was trained with actuator.armature=0.0"):
         check_setup({"recipe": "isaacgymenvs", "setup": NOW}, {**NOW, "actuator.armature": 0.01}, "model_3.pt", "")
+
+
+def test_a_run_names_its_network_in_its_command_and_refuses_to_resume_as_another(tmp_path):
+    """The network is in the run's name, but a run dir given by hand (hydra.run.dir) holds
+    whatever was trained there: resuming the per-group-heads run as the paper's MLP must stop
+    in one line before any work, not fail on the checkpoint's shapes."""
+    import json
+
+    run = tmp_path / "heads_run"
+    args = [*SMOKE, "+task=dash", "env.num_envs=4", "train.num_steps_per_env=4", f"hydra.run.dir={run}",
+            "train.export=[]"]
+    args.remove("+task=velocity")
+    r = run_module("a1_softmix.train", *args, "+actor=group_heads", "train.max_iterations=1", cwd=tmp_path,
+                   timeout=120)
+    assert r.returncode == 0, r.stderr[-2000:]
+    summary = json.loads((run / "summary.json").read_text())
+    assert summary["command"].endswith(" +actor=group_heads"), summary["command"]
+    assert summary["setup"]["arch"] == "_heads256x128-p64-t64x64"
+    r = run_module("a1_softmix.train", *args, "train.max_iterations=2", cwd=tmp_path, timeout=120)
+    assert r.returncode == 2, r.stderr[-2000:]
+    err = [ln for ln in r.stderr.splitlines() if ln.strip()]
+    assert len(err) == 1 and "the paper's network" in err[0] and "'heads256x128-p64-t64x64'" in err[0], r.stderr
+    assert not (run / "model_1.pt").exists()
+
+
+def test_the_network_overrides_are_picked_from_a_command_line():
+    from a1_softmix.config import arch_overrides
+
+    given = ["+task=dash", "controller.granularity=leg", "train.actor.hidden_dims=[128,64,32]", "+actor=group_heads",
+             "train.max_iterations=5", "controller=proposed", "actor_x=1"]
+    assert arch_overrides(given) == ["controller.granularity=leg", "train.actor.hidden_dims=[128,64,32]",
+                                     "+actor=group_heads"]
