@@ -30,7 +30,7 @@ from a1_softmix.config import controller_trainable, run_name
 from a1_softmix.legacy_tensorboard import training_csv_from_tensorboard
 from experiments import plan as plan_mod
 from experiments.plan import BASELINES, MPC_EVAL_SEEDS, SEEDS, SETTINGS, Setting
-from experiments.report.runs import parse_run_name
+from experiments.report.runs import parse_run_name, run_cell
 from experiments.report.traces import COLUMNS as TRACE_COLUMNS
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -209,8 +209,8 @@ def collect(runs: Path, out: Path) -> None:
     """Copy what a reader needs (no logs, no checkpoints) from runs/ into out/runs/."""
     keep = ("summary.json", "weights.csv", "training.csv", "policy.pt", "policy.onnx")
     for run in sorted(runs.glob("*/seed*")):
-        name = parse_run_name(run.parent.name)
-        if not (run / "summary.json").exists() and (name is None or controller_trainable(name[2])):
+        cell = run_cell(run.parent.name)
+        if not (run / "summary.json").exists() and (cell is None or controller_trainable(cell[2])):
             continue  # still training (or just started): only finished runs belong in results/
         dst = out / "runs" / run.parent.name / run.name
         if not (run / "training.csv").exists():
@@ -229,9 +229,10 @@ def collect(runs: Path, out: Path) -> None:
                     shutil.copy2(ev / name, dst / "eval" / ev.name / name)
             if run.parent.name.startswith("dash_") and (ev / "traces.csv").exists():
                 # claim 4 and figs. 5-6 read traces: every robot, so the report on results/
-                # gives the numbers it gives on runs/, but only the columns it reads (0.4-0.5 MB gzip'd)
+                # gives the numbers it gives on runs/, but only the columns it reads (0.4-0.5 MB gzip'd;
+                # the per-leg weights w_<member>@<leg> of a leg- or joint-granular policy too)
                 tr = pd.read_csv(ev / "traces.csv")
-                cols = [c for c in TRACE_COLUMNS if c in tr]
+                cols = [c for c in TRACE_COLUMNS if c in tr] + [c for c in tr if c.startswith("w_") and "@" in c]
                 (dst / "eval" / ev.name / "traces.csv").unlink(missing_ok=True)  # the old trimmed copy
                 tr[cols].to_csv(dst / "eval" / ev.name / "traces.csv.gz", index=False, float_format="%.5g",
                                 compression={"method": "gzip", "mtime": 0})  # same bytes when collected again

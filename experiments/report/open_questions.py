@@ -32,12 +32,17 @@ def _arms(question: str) -> list[tuple[str, tuple, str]]:
     st = plan.SETTINGS[plan.OPEN_SETTING]
     out = [("reference (the paper's network, three controllers)", c, st.run_name(*c))
            for c in plan.REFERENCES[question]]
-    if question == "size":  # the four-controller mix at the paper's width is the fourth_controller arm's
+    if question == "size":  # the four-controller widths' reference: the fourth_controller arm's mix
         four = next(v for v in plan.VARIANTS if v.question == "fourth_controller")
-        out += [("paper width [256, 128, 64], four controllers", c, four.run_name(*c))
+        out += [("reference (the paper's network, four controllers)", c, four.run_name(*c))
                 for c in four.cells if c[:2] == plan.UNEVEN]
     out += [(v.label, c, v.run_name(*c)) for v in plan.VARIANTS if v.question == question for c in v.cells]
     return out
+
+
+def _seeds(run: Path) -> list[int]:
+    """The seed numbers of a run's seed<N> folders, in numeric order."""
+    return sorted(int(d.name[4:]) for d in run.glob("seed*") if d.name[4:].isdigit()) if run.is_dir() else []
 
 
 def iterations_to_90(training: pd.DataFrame | None) -> int | None:
@@ -57,7 +62,7 @@ def arm_rows(runs_root: Path, question: str) -> list[dict]:
     rows = []
     for label, cell, name in _arms(question):
         run = Path(runs_root) / name
-        seeds = sorted(int(d.name[4:]) for d in run.glob("seed*") if d.name[4:].isdigit()) if run.is_dir() else []
+        seeds = [s for s in _seeds(run) if s in plan.OPEN_SEEDS["paper"]]  # the references' seeds 4-5 too: no
         for engine in st.engines:
             tag = "none" if engine == st.engine else f"none_{engine}"
             per = {}
@@ -89,11 +94,19 @@ def answer(rows: list[dict]) -> str:
     def task_terrain(r):  # an arm is compared with the reference on its task and terrain
         return tuple(r["cell"].split("/")[:2])
 
-    refs = {task_terrain(r): r for r in mine if r["arm"].startswith("reference")}
+    def is_ref(r):
+        return r["arm"].startswith("reference")
+
+    # An arm's reference: the one of its own controllers on its cell (the four-controller widths
+    # against the four-controller paper width), else its task and terrain's first (three controllers).
+    by_cell, by_ground = {}, {}
+    for r in filter(is_ref, mine):
+        by_cell.setdefault(r["cell"], r)
+        by_ground.setdefault(task_terrain(r), r)
     parts = []
     for r in mine:
-        ref = refs.get(task_terrain(r))
-        if r["arm"].startswith("reference") or ref is None:
+        ref = by_cell.get(r["cell"]) or by_ground.get(task_terrain(r))
+        if is_ref(r) or ref is None:
             continue
         if not r["returns"] or not ref["returns"]:
             parts.append(f"{r['arm']} on {r['cell']}: not measured")
@@ -135,12 +148,12 @@ def granularity_figure(runs_root: Path, path: Path) -> bool:
     weights, traces = {}, {}
     for v in (v for v in plan.VARIANTS if v.question == "granularity"):
         run = Path(runs_root) / v.run_name(*plan.DASH, "proposed")
-        seeds = sorted(run.glob("seed*")) if run.is_dir() else []
+        seeds = [run / f"seed{s}" for s in _seeds(run) if (run / f"seed{s}" / "summary.json").is_file()]
         frames = [f for f in (_read_csv(s / "weights.csv") for s in seeds) if f is not None]
         weights[v.label] = pd.concat(frames, ignore_index=True) if frames else None
-        tag = "none"  # the training engine's own protocol evaluation
-        tr = next((t for t in (_read_csv(s / "eval" / tag / "traces.csv") for s in seeds) if t is not None), None)
-        traces[v.label] = tr
+        ev = "eval/none"  # the training engine's own protocol evaluation; collect gzips the traces
+        traces[v.label] = next((t for s in seeds for name in ("traces.csv", "traces.csv.gz")
+                                if (t := _read_csv(s / ev / name)) is not None), None)
     return F.plot_weights_per_leg(weights, traces, path)
 
 

@@ -68,6 +68,14 @@ def parse_run_name(name: str) -> tuple[str, str, str] | None:
     return (m.group(1), m.group(2), m.group(3))
 
 
+def run_cell(name: str) -> tuple[str, str, str] | None:
+    """(task, terrain, controller) of any run directory's name, its physics and network parts
+    dropped: 'velocity_flat_mpc_mujoco_a1_dc_motor' -> ('velocity', 'flat', 'mpc'); None if
+    not a run's name."""
+    m = RUN_DIR.match(name)
+    return None if not m else (m.group(1), m.group(2), OTHER_PHYSICS.sub("", m.group(3)))
+
+
 def _setting_dirs(setting: str) -> dict[str, tuple[tuple[str, str, str], str]]:
     """run directory name -> ((task, terrain, controller), trained engine) of every cell a
     setting plans, its MPC cells included (under the tables' engine: evaluate.TABLES_ENGINE)."""

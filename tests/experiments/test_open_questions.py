@@ -54,8 +54,30 @@ def test_an_arm_against_its_reference_is_better_worse_or_unclear_by_the_welch_in
     assert got[("a head pe", "pybullet")]["returns"] == [130.0, 131.0, 129.0]
     text = Q.answer(rows)
     assert text.startswith("a head per controller group, the torque head one layer deeper on dash/flat/proposed: better (+30.00")
-    _eval(arm, 4, "none", 150.0)  # a fourth, bad seed: the interval now straddles 0
+    _eval(ref, 4, "none", 100.0)  # the setting's seeds 4-5: not the arms' seeds 1-3, left out
+    assert Q.answer(Q.arm_rows(tmp_path, "depth")) == text
+    (arm / "seed3" / "eval" / "none" / "metrics.json").unlink()
+    (arm / "seed3" / "eval" / "none").rmdir()
+    _eval(arm, 3, "none", 150.0)  # a bad seed: the interval now straddles 0
     assert "unclear at 3 seeds" in Q.answer(Q.arm_rows(tmp_path, "depth"))
+
+
+def test_each_width_is_compared_with_the_paper_width_of_its_own_number_of_controllers(tmp_path):
+    """Half and double width of the four-controller mix against the four-controller mix at the
+    paper's width, not against the three controllers: otherwise width and controllers mix."""
+    st = plan.SETTINGS["motor_physics"]
+    four = next(v for v in plan.VARIANTS if v.question == "fourth_controller")
+    double4 = next(v for v in plan.VARIANTS if v.question == "size" and "double" in v.label and "four" in v.label)
+    double3 = next(v for v in plan.VARIANTS if v.question == "size" and "double" in v.label and "three" in v.label)
+    for s in (1, 2, 3):
+        _eval(tmp_path / st.run_name(*plan.UNEVEN, "proposed"), s, "none", 50.0 + s)
+        _eval(tmp_path / four.run_name(*plan.UNEVEN, "proposed_foot_force"), s, "none", 30.0 + s)
+        _eval(tmp_path / double4.run_name(*plan.UNEVEN, "proposed_foot_force"), s, "none", 30.5 + s)
+        _eval(tmp_path / double3.run_name(*plan.UNEVEN, "proposed"), s, "none", 50.5 + s)
+    text = Q.answer(Q.arm_rows(tmp_path, "size"))
+    assert f"{double4.label} on velocity/uneven/proposed_foot_force: unclear at 3 seeds (+0.50" in text, text
+    assert f"{double3.label} on velocity/uneven/proposed: unclear at 3 seeds (+0.50" in text, text
+    assert "reference (the paper's network, four controllers) on" not in text
 
 
 def test_iterations_to_ninety_percent_of_the_final_return_by_hand():

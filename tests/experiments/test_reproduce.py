@@ -18,7 +18,7 @@ def test_collect_copies_finished_runs_skips_training_ones_and_keeps_every_robot_
     for name in ("summary.json", "weights.csv", "policy.pt", "model_1999.pt", ".hydra/config.yaml",
                  "eval/none/metrics.json", "eval/none/episodes.csv"):
         _touch(done / name)
-    pd.DataFrame({"robot": range(64), "step": 0, "w_torque": 0.5, "w_ik": 0.1}).to_csv(
+    pd.DataFrame({"robot": range(64), "step": 0, "w_torque": 0.5, "w_ik": 0.1, "w_torque@FR": 0.7}).to_csv(
         done / "eval/none/traces.csv", index=False)
     training = runs / "dash_flat_hybrid" / "seed1"
     for name in ("weights.csv", "model_650.pt"):
@@ -31,6 +31,8 @@ def test_collect_copies_finished_runs_skips_training_ones_and_keeps_every_robot_
     _touch(later / "eval/none/traces.csv", "robot,step,w_torque\n0,0,0.5\n")  # velocity traces stay in runs/
     mpc = runs / "velocity_flat_mpc" / "seed1"  # evaluated only: no summary, no checkpoints
     _touch(mpc / "eval/none/metrics.json")
+    motor_mpc = runs / "velocity_flat_mpc_mujoco_a1_dc_motor" / "seed1"  # the MPC under another physics
+    _touch(motor_mpc / "eval/none/metrics.json")
 
     reproduce.collect(runs, out)
 
@@ -39,7 +41,7 @@ def test_collect_copies_finished_runs_skips_training_ones_and_keeps_every_robot_
         "config.yaml", "eval/none/episodes.csv", "eval/none/metrics.json", "eval/none/traces.csv.gz",
         "policy.pt", "summary.json", "weights.csv"]
     kept = pd.read_csv(got / "eval/none/traces.csv.gz")
-    assert sorted(kept.robot) == list(range(64)) and list(kept.columns) == ["robot", "step", "w_torque"]
+    assert sorted(kept.robot) == list(range(64)) and list(kept.columns) == ["robot", "step", "w_torque", "w_torque@FR"]
     assert not (out / "runs" / "dash_flat_hybrid").exists() and not (out / "runs" / "velocity_flat_hybrid").exists()
     got = out / "runs" / "velocity_uneven_hybrid" / "seed1"
     assert sorted(p.relative_to(got).as_posix() for p in got.rglob("*") if p.is_file()) == [
@@ -49,6 +51,7 @@ def test_collect_copies_finished_runs_skips_training_ones_and_keeps_every_robot_
     reproduce.collect(runs, out)
     assert (out / "runs" / "dash_flat_proposed" / "seed1" / "eval/none/traces.csv.gz").read_bytes() == before
     assert (out / "runs" / "velocity_flat_mpc" / "seed1" / "eval/none/metrics.json").exists()
+    assert (out / "runs" / "velocity_flat_mpc_mujoco_a1_dc_motor" / "seed1" / "eval/none/metrics.json").exists()
 
 
 def test_a_misspelt_or_unknown_argument_stops_before_any_stage(capsys):
