@@ -144,18 +144,21 @@ def saved_config(ckpt: Path):
 
 
 def overrides_from_checkpoint(argv: list[str]) -> list[str]:
-    """With ``checkpoint=PATH`` and no task, take task/terrain/controller (those the command
-    does not name) from the training config saved beside the checkpoint; ``main`` then
-    checks everything else against it."""
+    """With ``checkpoint=PATH``, take task, terrain, controller, the weights' granularity and
+    the seed (those the command does not name) from the training config saved beside the
+    checkpoint; ``main`` then checks everything else against it (and the network is the
+    saved one)."""
     given = {a.split("=", 1)[0].lstrip("+~"): a.split("=", 1)[1] for a in argv if "=" in a}
-    if "checkpoint" not in given or "task" in given or "experiment" in given:
+    if "checkpoint" not in given or "experiment" in given:
         return argv
     ckpt = Path(given["checkpoint"])
     saved = saved_config(ckpt)
     if saved is None:
+        if "task" in given:
+            return argv
         raise ConfigError(f"checkpoint={ckpt}: no config.yaml beside it to read the task from; "
                           f"add +task=velocity or +task=dash")
-    extra = [f"+task={saved.task.name}"]
+    extra = [] if "task" in given else [f"+task={saved.task.name}"]
     extra += [f"{g}={saved[g].name}" for g in ("terrain", "controller") if g not in given]
     granularity = OmegaConf.select(saved, "controller.granularity", default=None)
     if granularity is not None and "controller.granularity" not in given:  # the policy's action size
@@ -170,10 +173,11 @@ def match_checkpoint(cfg, saved, ckpt: Path, given: dict):
     other ones is refused in one line naming both (the engine excepted:
     physics_setup.EVAL_MAY_CHANGE); what the command leaves out is taken from the record
     (the config is composed again with it)."""
-    for g in ("task", "terrain", "controller"):
-        was = OmegaConf.select(saved, f"{g}.name", default=None)
-        if was is not None and cfg[g].name != was:
-            raise ConfigError(f"{g}={cfg[g].name}: {ckpt} was trained with {g}={was}; "
+    for key in ("task.name", "terrain.name", "controller.name", "controller.granularity"):
+        was, now = OmegaConf.select(saved, key, default=None), OmegaConf.select(cfg, key, default=None)
+        if was is not None and now != was:
+            g = key.removesuffix(".name")
+            raise ConfigError(f"{g}={now}: {ckpt} was trained with {g}={was}; "
                               f"leave {g} out to evaluate it on its own")
     rec, now = physics_setup.of_config(saved), physics_setup.of_config(cfg)
     extra = []
@@ -354,7 +358,9 @@ def main(cfg) -> dict:
         if saved is not None:
             cfg = match_checkpoint(cfg, saved, ckpt, rundir.given_overrides())
             trained = {**physics_setup.of_config(saved), "arch": arch_of(saved)}
-        actor_cfg = heads.actor_config(OmegaConf.to_container(cfg.train.actor, resolve=True), stack)
+        # the network the policy was trained with, not the command's (the file decides its shape)
+        actor = OmegaConf.select(saved, "train.actor", default=None) if saved is not None else None
+        actor_cfg = heads.actor_config(OmegaConf.to_container(actor or cfg.train.actor, resolve=True), stack)
         policy = load_policy(ckpt, OBS_DIM, stack.action_dim, actor_cfg)
     out_dir = output_dir(cfg, ckpt, saved, trained)
     done = out_dir / "metrics.json"

@@ -195,3 +195,18 @@ def test_a_checkpoint_is_evaluated_on_the_physics_it_was_trained_on(tmp_path):
                                      "actuator: {name: urdf}\nenv: {sim: {dt: 0.0025, decimation: 8, cone_friction: false}}\n")
     got = overrides_from_checkpoint([f"checkpoint={new / 'policy.pt'}", "terrain=uneven"])
     assert got.count("terrain=uneven") == 1 and "controller=hybrid" in got and "+task=velocity" in got
+
+
+def test_a_checkpoint_lends_its_weight_granularity_to_a_command_that_names_the_task(tmp_path):
+    """The granularity decides the policy's action size: a command with +task= but no
+    controller.granularity still gets the checkpoint's, and one that names another is refused."""
+    from a1_softmix.evaluate import overrides_from_checkpoint
+
+    run = tmp_path / "leg"
+    run.mkdir()
+    (run / "config.yaml").write_text("task: {name: dash}\nterrain: {name: flat}\n"
+                                     "controller: {name: proposed, granularity: leg}\nseed: 2\n")
+    got = overrides_from_checkpoint([f"checkpoint={run / 'model_5.pt'}", "+task=dash"])
+    assert "controller.granularity=leg" in got and "seed=2" in got and got.count("+task=dash") == 1
+    mine = overrides_from_checkpoint([f"checkpoint={run / 'model_5.pt'}", "+task=dash", "controller.granularity=joint"])
+    assert "controller.granularity=leg" not in mine  # named: main() refuses it against the record

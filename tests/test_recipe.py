@@ -217,6 +217,11 @@ def test_a_run_names_its_network_in_its_command_and_refuses_to_resume_as_another
     err = [ln for ln in r.stderr.splitlines() if ln.strip()]
     assert len(err) == 1 and "the paper's network" in err[0] and "'heads256x128-p64-t64x64'" in err[0], r.stderr
     assert not (run / "model_1.pt").exists()
+    # evaluated from its checkpoint with a command that names neither the heads nor the task:
+    # the network is the one saved beside it
+    r = run_module("a1_softmix.evaluate", f"checkpoint={run / 'model_0.pt'}", "scale=smoke", "eval.num_envs=2",
+                   "eval.num_workers=0", "eval.episode_s=0.2", "eval.traces=false", cwd=tmp_path, timeout=120)
+    assert r.returncode == 0, r.stderr[-2000:]
 
 
 def test_the_network_overrides_are_picked_from_a_command_line():
