@@ -15,7 +15,7 @@ from .motor_physics import MOTOR_INTRO, motor_physics_markdown, motor_physics_ro
 from .sim_to_sim import claims_engines_markdown, trained_in_mujoco_markdown, trained_in_mujoco_rows
 from . import evidence as E
 from .beyond import beyond_markdown, beyond_rows
-from .open_questions import write_open_questions
+from .open_questions import trained as open_trained, write_open_questions
 from . import figures as F
 from . import legacy as L
 from . import marks
@@ -93,7 +93,8 @@ def build(runs_root: Path, out: Path, legacy_root: Path | None = None, scale: st
     write_open_questions(runs_root, out, command)
     write_sanity_md(out, command, metrics)
     prog = progress(metrics, runs_root, out / "in_progress", scale, tuple(plan.SETTINGS))
-    prog_md = progress_markdown(prog, scale, summaries)
+    prog_md = progress_markdown(prog, scale, summaries, {n: load_summaries(runs_root, n) for n in plan.SETTINGS
+                                                         if n != "tables"}, open_trained(runs_root, scale))
     name = plan.answer_setting()
     mine = prog[(prog.setting == name) & (prog.seed_kind == "seed")]
     robust = (E.evidence_markdown(by_set, robust_rows),
@@ -121,7 +122,7 @@ def build(runs_root: Path, out: Path, legacy_root: Path | None = None, scale: st
                  scale=scale, motor=motor and motor_physics_markdown(motor_rows, table=False),
                  trained=trained, robust=robust,
                  others=[(ev.label, E.view(runs_root, ev)) for ev in by_set if ev.setting != "tables"],
-                 beyond=beyond_markdown(beyond_rows(runs_root)))
+                 beyond=beyond_markdown(beyond_rows(runs_root)), open_trained=open_trained(runs_root, scale))
     if legacy_root is not None:
         wrote = L.write_into(out / "STATUS.md", L.legacy_markdown(L.legacy_table(load_metrics(legacy_root), metrics)))
         print(f"{'wrote' if wrote else 'skipped'} the legacy table of {out / 'STATUS.md'}"

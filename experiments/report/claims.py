@@ -35,6 +35,9 @@ CLAIM_TITLES = (
     "the torque weight concentrates at ground contact",
     "removing the torque path lowers dash speed and air time",
 )
+# Claims whose verdict is read from the training (weights.csv), not from an evaluation: one
+# policy's evaluations in two engines give them one verdict, not two that agree.
+FROM_TRAINING = (3,)
 # Claim thresholds (stated in claims.md next to each verdict).
 W_TAU_ABOUT_ZERO = 0.1      # velocity policies: final w_tau at most this is "about 0"
 W_TAU_NONTRIVIAL = 0.1      # dash policy: final w_tau at least this is "kept"

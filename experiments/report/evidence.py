@@ -94,7 +94,8 @@ def evidence_markdown(by_set: dict[EvidenceSet, list[tuple]], robust_rows: list[
     """The claims table of the verdicts: one column per evidence set, the robust verdict and
     whether the tables' idealised motor said the same."""
     sets = list(by_set)
-    rows = [[str(num), title, *[short_verdict(by_set[ev][num - 1][2]) for ev in sets], f"**{r}**", same]
+    rows = [[str(num), title, *[short_verdict(by_set[ev][num - 1][2]) for ev in sets],
+             f"**{r}**" + (" (from training: one verdict, not two engines)" if num in C.FROM_TRAINING else ""), same]
             for num, title, r, same in robust_rows]
     return md_table(["#", "claim", *[ev.label for ev in sets], "robust", "the idealised motor"], rows)
 

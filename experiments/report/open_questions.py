@@ -157,6 +157,13 @@ def granularity_figure(runs_root: Path, path: Path) -> bool:
     return F.plot_weights_per_leg(weights, traces, path)
 
 
+def trained(runs_root: Path, scale: str = "paper") -> tuple[int, int]:
+    """(finished, planned) open-question trainings at ``scale`` (plan.open_trainings)."""
+    planned = plan.open_trainings(scale)
+    done = sum((Path(runs_root) / v.run_name(*c) / f"seed{s}" / "summary.json").is_file() for v, c, s in planned)
+    return done, len(planned)
+
+
 TITLES = {"granularity": "Weight granularity: one pair per robot, per leg or per joint",
           "fourth_controller": "A fourth low-level controller: foot-force control",
           "size": "Network size against the number of controllers",

@@ -122,7 +122,7 @@ def _left_sentence(n_left: int, hours: float | None, summaries: pd.DataFrame, sc
     return (f"Left to train: {n_left} iterations, about {hours:.1f} h of the machine at the pace of the finished"
             " trainings on each task and terrain (median summary.json wall time per iteration, resumes included;"
             f" a one-worker run beside another counts half); with the {spent:.1f} h the finished trainings took,"
-            f" the trainings of `make reproduce` at {scale} scale take about {spent + hours:.0f} h of this machine.")
+            f" the tables' trainings at {scale} scale take about {spent + hours:.0f} h of this machine.")
 
 
 def _entry(r) -> str:
@@ -134,15 +134,19 @@ def _entry(r) -> str:
     return str(r.seed)
 
 
-def progress_markdown(prog: pd.DataFrame, scale: str, summaries: pd.DataFrame | None = None) -> str:
-    """The README's progress section: a count line, what is left (time_left, given the
-    summaries) and one row per cell, seeds by state."""
+def progress_markdown(prog: pd.DataFrame, scale: str, summaries: pd.DataFrame | None = None,
+                      setting_summaries: dict | None = None, open_trained: tuple[int, int] | None = None) -> str:
+    """The README's progress section: a count line per setting with what is left (time_left,
+    given that setting's summaries: ``summaries`` for the tables, ``setting_summaries[name]``
+    for the others), the open questions' count (``open_trained``: finished, planned) and one row
+    per cell, seeds by state."""
     if "setting" not in prog:
         prog = prog.assign(setting="tables")
     tr = prog[(prog.seed_kind == "seed") & (prog.setting == "tables")]
     mpc = prog[(prog.seed_kind == "eval seed") & (prog.setting == "tables")]
     n = tr.state.value_counts()
-    head = (f"Of the {len(tr)} trainings that `make reproduce` runs at {scale} scale (experiments/plan.py):"
+    head = (f"Of the {len(tr)} trainings of the `tables` setting at {scale} scale (experiments/plan.py SETTINGS;"
+            " `make reproduce` runs every setting, `SETTINGS=tables` this one):"
             f" {n.get('evaluated', 0)} trained and evaluated, {n.get('trained', 0)} trained and not yet"
             f" evaluated, {n.get('training', 0)} under way (resumable: the iteration of the last checkpoint),"
             f" {n.get('not started', 0)} not started. The MPC, which has no training:"
@@ -159,6 +163,15 @@ def progress_markdown(prog: pd.DataFrame, scale: str, summaries: pd.DataFrame | 
                  f" {k.get('trained', 0)} trained and not yet evaluated, {k.get('training', 0)} under way,"
                  f" {k.get('not started', 0)} not started"
                  + (f"; the MPC: {int((m.state == 'evaluated').sum())} of {len(m)} evaluation seeds." if len(m) else "."))
+        mine = (setting_summaries or {}).get(name)
+        if mine is not None:
+            n_left, hours = time_left(g, mine, scale)
+            head += (f" Left to train: {n_left} iterations" + ("." if n_left == 0 else
+                     f", about {hours:.1f} h of the machine at the pace of its finished trainings." if hours is not None
+                     else " (none finished to price them by)."))
+    if open_trained is not None:
+        head += (f"\n\nThe open questions (`make reproduce SETTINGS=open_questions`, under `{plan.OPEN_SETTING}`,"
+                 f" experiments/plan.py VARIANTS): {open_trained[0]} of {open_trained[1]} trainings finished.")
     rows = []
     for (setting, task, terrain, controller), g in prog.groupby(["setting", "task", "terrain", "controller"], sort=False):
         kind = g.seed_kind.iloc[0]

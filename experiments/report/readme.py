@@ -294,7 +294,8 @@ def trained_in_mujoco_section(trained: str) -> str:
 def write_readme(out: Path, command: str, summaries, metrics, t3, t4, figures: dict, claims,
                  extra: pd.DataFrame | None = None, progress_md: str | None = None, fw: pd.DataFrame | None = None,
                  contact: dict | None = None, scale: str = "paper", motor: str = "", trained: str = "",
-                 robust: tuple[str, str] | None = None, others=(), beyond: str = "") -> str:
+                 robust: tuple[str, str] | None = None, others=(), beyond: str = "",
+                 open_trained: tuple[int, int] = (0, 0)) -> str:
     """results/README.md on one page: the verdict and the claims table first, then Tables III
     and IV (one row per cell), the figures and the media; the detail sits in the files it links:
     the table .md files (per seed, sanity, commits), claims.md, sanity.md, progress.md, runs.md.
@@ -344,7 +345,8 @@ def write_readme(out: Path, command: str, summaries, metrics, t3, t4, figures: d
                   " clamped speed and the speed MuJoCo integrated before its clamp:", "", s2s,
                   "Made by make reproduce's MuJoCo stages: each evaluation command of Tables III-IV, the"
                   " ablations, the baselines and the MPC with `env.sim.engine=mujoco` (for example"
-                  " `python -m a1_softmix.evaluate -m +experiment=table3 seed=1,2,3 env.sim.engine=mujoco`),"
+                  " `python -m a1_softmix.evaluate -m +experiment=table3 seed=1,2,3 env.sim.engine=mujoco"
+                  " eval.trained_engine=pybullet`),"
                   f" at scale {', '.join(scales) or 'n/a'} (the protocol's robots, episode and eval seeds);"
                   " each evaluation's folder (eval/<tag>_mujoco) and commit: [runs.md](runs.md).", ""]
         if not check:
@@ -369,9 +371,10 @@ def write_readme(out: Path, command: str, summaries, metrics, t3, t4, figures: d
                   " Menagerie's A1 foot) beside the same cells on the paper's μ 5, each evaluated in both engines"
                   " (`make reproduce SETTINGS=motor_physics_mu0.8`):", "", beyond]
     if (out / "open_questions.md").exists():
+        done, planned = open_trained
         lines += ["The paper's open questions (more controllers against network size, depth per controller) and"
-                  " the weight granularity, each answered over three seeds under the motor physics:"
-                  " [open_questions.md](open_questions.md).", ""]
+                  f" the weight granularity, three seeds an arm under the motor physics ({done} of {planned} trainings"
+                  " done): [open_questions.md](open_questions.md).", ""]
     if extra is not None and not extra.empty:
         lines += ["## Beyond the paper's tables", "", "Other controllers on the same protocol (no paper numbers to compare):", "",
                   extra_markdown(extra).split("\n\n", 1)[1].rstrip("\n") + "\n",

@@ -66,6 +66,9 @@ def test_engines_that_agree_give_the_robust_verdict_and_engines_that_differ_say_
     assert rows[1][2] == "supported" and rows[1][3] == "n/a"  # the tables have no run here
     md = E.evidence_markdown(by, E.answer(by))
     assert "| 2 | proposed beats hybrid (velocity flat, uneven, dash) |" in md and "(b) motor_physics in MuJoCo" in md
+    claim3 = next(ln for ln in md.splitlines() if ln.startswith("| 3 |"))
+    assert "from training: one verdict, not two engines" in claim3  # weights.csv: the same in both engines
+    assert "from training" not in next(ln for ln in md.splitlines() if ln.startswith("| 2 |"))
     sentence = E.robust_sentence(E.answer(by), "1 of 36 planned trainings evaluated")
     assert "claim 2 depends on the engine" in sentence and sentence.endswith("(1 of 36 planned trainings evaluated).")
 

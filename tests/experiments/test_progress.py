@@ -80,8 +80,9 @@ def test_each_planned_training_is_counted_in_the_state_its_files_show(tmp_path):
 
     md = progress_markdown(prog.reset_index(), "smoke")
     n = len(plan.trainings("smoke"))
-    assert (f"Of the {n} trainings that `make reproduce` runs at smoke scale (experiments/plan.py): 1 trained and"
-            f" evaluated, 1 trained and not yet evaluated, 2 under way") in md
+    assert (f"Of the {n} trainings of the `tables` setting at smoke scale (experiments/plan.py SETTINGS;"
+            " `make reproduce` runs every setting, `SETTINGS=tables` this one): 1 trained and"
+            " evaluated, 1 trained and not yet evaluated, 2 under way") in md
     assert f"{n - 4} not started" in md and "2 of 4 evaluation seeds" in md
     assert "| velocity / flat / proposed | 1 (56.50; no torque 46.25) | 2 | — | — |" in md
     assert "| dash / flat / hybrid | — | — | 1 (iteration 895) | 2 |" in md
@@ -113,7 +114,7 @@ def test_time_left_prices_each_missing_iteration_at_its_terrains_pace_and_halves
     assert time_left(prog, pd.DataFrame(), "smoke") == (10, None)
     md = progress_markdown(prog, "smoke", summaries)
     assert "Left to train: 10 iterations, about 1.8 h of the machine" in md
-    assert "with the 1.6 h the finished trainings took" in md and "take about 3 h of this machine." in md  # 1.0 + 0.56 h
+    assert "with the 1.6 h the finished trainings took" in md and "the tables' trainings at smoke scale take about 3 h of this machine." in md  # 1.0 + 0.56 h
     assert "Left to train: 10 iterations (no finished training to price them by)." in progress_markdown(
         prog, "smoke", pd.DataFrame())
     done = prog.assign(state="evaluated")
@@ -155,3 +156,16 @@ def test_a_command_line_terrain_replaces_the_sweep_files_terrain_axis():
         [*file_axes, "terrain=flat", "seed=1,2"]), None)[0]
     assert sorted(tuple(sorted(j)) for j in jobs) == sorted(
         tuple(sorted([f"controller={c}", "terrain=flat", f"seed={s}"])) for c in ("hybrid", "proposed") for s in (1, 2))
+
+
+def test_every_setting_says_what_is_left_at_the_pace_of_its_own_trainings_and_the_open_questions_count():
+    summaries = pd.DataFrame([{"task": "dash", "terrain": "flat", "iterations": 4, "wall_s_total": 7200.0,
+                               "speed": {"num_workers": 2}}])  # 1800 s/it of the machine
+    row = lambda seed, state, it=None: {"setting": "motor_physics", "task": "dash", "terrain": "flat",  # noqa: E731
+                                        "controller": "proposed", "seed": seed, "seed_kind": "seed", "state": state,
+                                        "iteration": it, "mean_return": 1.0 if state == "evaluated" else None,
+                                        "no_torque_return": None}
+    prog = pd.DataFrame([row(1, "evaluated"), row(2, "training", 1), row(3, "not started")])
+    md = progress_markdown(prog, "smoke", pd.DataFrame(), {"motor_physics": summaries}, (2, 33))
+    assert "Left to train: 6 iterations, about 3.0 h of the machine at the pace of its finished trainings." in md
+    assert "under `motor_physics`, experiments/plan.py VARIANTS): 2 of 33 trainings finished." in md
