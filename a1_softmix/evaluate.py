@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+import shlex
 import time
 from pathlib import Path
 
@@ -22,6 +23,7 @@ import hydra
 import numpy as np
 import pandas as pd
 import torch
+from hydra.core.hydra_config import HydraConfig
 from omegaconf import OmegaConf
 
 from a1_softmix import cli, heads, physics_setup, robot, rundir, sanity
@@ -122,8 +124,6 @@ def output_dir(cfg, ckpt: Path | None, saved, trained: dict | None) -> Path:
     download, a colleague's file) gets a folder of its own,
     runs/<scale>/checkpoints/<cell>/<file>-<8 hex of its path>/eval/<tag>; any other goes
     to the eval/<tag> of the run directory its config names (the training run's own)."""
-    from hydra.core.hydra_config import HydraConfig
-
     hc = HydraConfig.get()
     if any(o.split("=", 1)[0].lstrip("+") == "hydra.run.dir" for o in hc.overrides.hydra):
         return Path(hc.runtime.output_dir)
@@ -194,7 +194,6 @@ def match_checkpoint(cfg, saved, ckpt: Path, given: dict):
     if not extra:
         return cfg
     from hydra import compose
-    from hydra.core.hydra_config import HydraConfig
 
     task_overrides = list(HydraConfig.get().overrides.task)
     cfg = compose(config_name="evaluate", overrides=[*task_overrides, *physics_setup.overrides(rec, extra)])
@@ -378,6 +377,8 @@ def main(cfg) -> dict:
             "engine": cfg.env.sim.engine, "physics": physics_setup.of_config(cfg),
             "physics_overrides": physics_of(cfg),  # how its physics differs from the tables' (config.TABLES_PHYSICS)
             "commit": cli.git_commit(), "fingerprint": key,
+            # the command as given (one job's overrides under -m): runs.md names it beside the numbers
+            "invocation": "python -m a1_softmix.evaluate " + shlex.join(HydraConfig.get().overrides.task),
         })
         metrics = cli.strict_json(metrics)
         rundir.record_from_hydra(out_dir, cfg)

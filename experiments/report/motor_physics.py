@@ -9,9 +9,10 @@ from pathlib import Path
 
 import pandas as pd
 
-from a1_softmix.config import other_physics, override_args, run_name
+from a1_softmix.config import run_name
 from experiments import plan
 
+from .commands import training_command
 from .runs import checkpoint_iteration, read_json, sanity_of
 from .text import fmt, md_table, short_commit
 
@@ -78,16 +79,6 @@ def motor_physics_rows(runs_root: Path, stash_root: Path | None = None) -> list[
             row["trained_at"] = ", ".join(short_commit(c) for c in summary.get("commits_all_sessions") or [])
             rows.append(row)
     return rows
-
-
-def training_command(summary: dict) -> str:
-    """A run's training command from its summary.json, with its physics overrides where the
-    summary predates their being written into it (config.other_physics of its setup)."""
-    setup = summary.get("setup") or {}
-    physics = other_physics(setup.get("env.sim.engine", "pybullet"), setup.get("actuator", "a1_motor"),
-                            setup.get("terrain.friction", 10.0), setup.get("terrain.restitution", 0.0))
-    cmd = summary["command"]
-    return cmd + override_args({k: v for k, v in physics.items() if f" {k}=" not in cmd})
 
 
 def dash_ratio(rows: list[dict], where: str) -> float | None:

@@ -9,6 +9,7 @@ from pathlib import Path
 import pandas as pd
 
 from . import marks
+from .commands import eval_command, training_command
 from .runs import machine_wall_s, wall_s
 from .claims import METHOD
 from .tables import CI_NOTE, T3_RATIOS, T4_RATIOS, extra_markdown
@@ -36,10 +37,11 @@ def runs_markdown(summaries: pd.DataFrame, metrics: pd.DataFrame) -> str:
             rows.append([run_label(r["task"], r["terrain"], r["controller"]), str(r["seed"]),
                          str(r.get("scale", "n/a")), str(r.get("num_envs", "n/a")),
                          str(r.get("iterations", "n/a")), fmt(r["_wall_s"], 1),
-                         fmt(r.get("final_mean_reward")), str(r.get("commit", "n/a"))])
+                         fmt(r.get("final_mean_reward")), str(r.get("commit", "n/a")),
+                         f"`{training_command(r)}`" if isinstance(r.get("command"), str) else MISSING])
         out.append("Training runs (summary.json; wall time summed over every session of the run, resumes included):\n\n"
                    + md_table(["run", "seed", "scale", "robots", "iterations", "wall [s]", "final mean reward",
-                               "commit"], rows))
+                               "commit", "command"], rows))
     else:
         out.append("No training run has a summary.json.\n")
     if not metrics.empty:
@@ -51,12 +53,12 @@ def runs_markdown(summaries: pd.DataFrame, metrics: pd.DataFrame) -> str:
                          str(r.get("eval_seed", "n/a")), fmt(r.get("mean_return"), 2), fmt(r.get("fall_rate")),
                          fmt(r.get("mean_vx")), fmt(speed) if r.get("has_sanity") and speed is not None else MISSING,
                          fmt(r.get("vx_rmse")), _sanity_cell(r), fmt(r.get("wall_s"), 1),
-                         str(r.get("commit", "n/a"))])
+                         str(r.get("commit", "n/a")), f"`{eval_command(r)}`"])
         out.append("\nEvaluations (metrics.json; protocol none = plain, no_torque = torque path removed; real speed"
                    " and sanity from the physics sanity figures, — where the metrics.json predates them):\n\n"
                    + md_table(["run", "seed", "protocol", "episodes", "episode [s]", "eval seed", "mean return",
                                "fall rate", "mean vx [m/s]", "real speed [m/s]", "vx RMSE [m/s]", "sanity",
-                               "wall [s]", "commit"], rows))
+                               "wall [s]", "commit", "command"], rows))
     else:
         out.append("\nNo evaluation has a metrics.json.\n")
     return "\n".join(out)

@@ -173,7 +173,7 @@ def test_what_the_motor_physics_changed_names_speed_joint_ratio_sanity_and_what_
 
 def test_a_motor_physics_runs_training_command_names_its_physics_even_from_an_older_summary():
     from a1_softmix.config import other_physics
-    from experiments.report.motor_physics import training_command
+    from experiments.report.commands import training_command
 
     setup = {"env.sim.engine": "mujoco", "actuator": "a1_dc_motor"}
     old = {"command": "python -m a1_softmix.train +task=dash terrain=flat controller=proposed scale=paper seed=1",
