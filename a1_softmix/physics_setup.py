@@ -1,17 +1,17 @@
 """The one list of what defines a run's physics, with the values of runs recorded before each
 key existed.
 
-A run is trained under one recipe and one physics setup. Both are recorded in every
+A run is trained under one recipe, one network and one physics setup. All are recorded in every
 checkpoint's ``infos["setup"]`` and in summary.json (``training_setup``); a run resumes or
 counts as done only under the same (``mismatch`` against ``recorded``); an evaluation
 replays a checkpoint on the physics it was trained on, read from the config saved beside
 it (``of_config``), and refuses a command that names other physics, except the engine
 (``EVAL_MAY_CHANGE``: the sim-to-sim check, written to its own eval folder).
 
-A setup is a flat dict: ``{"train": recipe, "actuator": name, "actuator.armature": kg m^2,
-"env.sim.dt": s, "env.sim.decimation": int, "env.sim.cone_friction": bool,
+A setup is a flat dict: ``{"train": recipe, "arch": the network (config.arch_of),
+"actuator": name, "actuator.armature": kg m^2, "env.sim.dt": s, "env.sim.decimation": int, "env.sim.cone_friction": bool,
 "env.sim.engine": "pybullet" | "mujoco", ..., "terrain.friction": float,
-"terrain.restitution": float}`` (LEGACY lists every key).
+"terrain.restitution": float}`` (LEGACY lists every physics key).
 """
 
 from __future__ import annotations

@@ -9,7 +9,7 @@ params), so adding a controller to a sweep adds it to the plan.
 from __future__ import annotations
 
 import functools
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import yaml
@@ -164,20 +164,6 @@ def mpc_evaluations(scale: str, setting: str = "tables") -> list[tuple[str, str,
     return [(*c, s) for c in sweep_cells("mpc") for s in MPC_EVAL_SEEDS[scale]]
 
 
-def setting_of(physics_overrides: dict) -> str | None:
-    """The name of the setting whose physics a run's or an evaluation's recorded
-    ``physics_overrides`` (config.physics_of) are, the engine aside (an evaluation in another
-    engine belongs to the setting of the policy); None for physics no setting has."""
-    def key(d: dict) -> dict:
-        return {k: (f"{float(v):g}" if k.startswith("terrain.") else str(v)) for k, v in d.items()
-                if k != "env.sim.engine"}
-
-    for name, st in SETTINGS.items():
-        if key(st.physics) == key(physics_overrides):
-            return name
-    return None
-
-
 def iterations(scale: str) -> int:
     """PPO iterations of every training at this scale (conf/scale/<scale>.yaml's train.max_iterations)."""
     return int(yaml.safe_load((SCALES / f"{scale}.yaml").read_text())["train"]["max_iterations"])
@@ -209,7 +195,7 @@ class Variant:
     label: str
     cells: tuple[tuple[str, str, str], ...]
     overrides: tuple[str, ...] = ()
-    seeds: dict = None
+    seeds: dict = field(default_factory=lambda: dict(OPEN_SEEDS))
 
     def run_name(self, task: str, terrain: str, controller: str) -> str:
         """The run directory name (config.run_name of the composed config)."""

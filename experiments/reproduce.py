@@ -26,7 +26,7 @@ from pathlib import Path
 
 import pandas as pd
 
-from a1_softmix.config import controller_trainable, run_name
+from a1_softmix.config import controller_trainable
 from a1_softmix.legacy_tensorboard import training_csv_from_tensorboard
 from experiments import plan as plan_mod
 from experiments.plan import BASELINES, MPC_EVAL_SEEDS, SEEDS, SETTINGS, Setting
@@ -65,10 +65,12 @@ def work_dir(scale: str) -> Path:
 
 def setting_stages(st: Setting, scale: str) -> list[Stage]:
     """The trainings and evaluations of one setting other than the tables' (plan.SETTINGS):
-    its cells trained on its engine, two at a time (one worker each: on MuJoCo too, a dash pair
-    runs 1.76-1.81 s/it each against 1.11 s/it for one flat cell alone on both cores,
-    docs/speed.md); then every policy evaluated on the protocol in each of its engines, the
-    no-torque ablation of every proposed policy, and the MPC under its physics."""
+    its cells trained on its engine, two at a time, one worker each (measured on MuJoCo under
+    a1_dc_motor: a pair takes 59-62 min each, one flat cell alone on both cores 30.6 min, so the
+    two ways train at one pace; a pair keeps both cores busy through each PPO update, which
+    runs on one: README.md's table of settings); then every policy evaluated on the protocol in
+    each of its engines, the no-torque ablation of every proposed policy, and the MPC under its
+    physics."""
     s = f"scale={scale}"
     paper = scale == "paper"
     cells, baselines = plan_mod.setting_cells(st)

@@ -16,7 +16,7 @@ from .commands import training_command
 from .runs import checkpoint_iteration, read_json, sanity_of
 from .text import fmt, md_table, short_commit
 
-ENGINE, ACTUATOR = "mujoco", "a1_dc_motor"
+SETTING = "motor_physics"  # experiments/plan.py SETTINGS: this page's runs are named by its physics
 MOTOR_INTRO = ("Three cells trained again, seed 1, on MuJoCo under `actuator=a1_dc_motor` (the a1_motor curve with"
                " braking past the no-load speed, held within each substep, rotor inertia 0.01 kg·m², no joint clamp"
                " below 100 rad/s; docs/engines.md), evaluated on the protocol in MuJoCo and in PyBullet (its rotor"
@@ -58,7 +58,7 @@ def motor_physics_rows(runs_root: Path, stash_root: Path | None = None) -> list[
     for task, terrain, controller in plan.MOTOR_PHYSICS_CELLS:
         cell = f"{task}/{terrain}/{controller}"
         tables = Path(runs_root) / run_name(task, terrain, controller) / "seed1"
-        new = Path(runs_root) / run_name(task, terrain, controller, ENGINE, ACTUATOR) / "seed1"
+        new = Path(runs_root) / plan.SETTINGS[SETTING].run_name(task, terrain, controller) / "seed1"
         done = (new / "summary.json").is_file()
         it = checkpoint_iteration(new) if new.is_dir() else None
         stash = Path(stash_root) / new.parent.name / new.name if stash_root is not None else None
