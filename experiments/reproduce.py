@@ -29,7 +29,7 @@ import pandas as pd
 from a1_softmix.config import controller_trainable
 from a1_softmix.legacy_tensorboard import training_csv_from_tensorboard
 from experiments import plan as plan_mod
-from experiments.plan import BASELINES, MPC_EVAL_SEEDS, SEEDS, SETTINGS, Setting
+from experiments.plan import BASELINES, MPC_EVAL_SEEDS, SETTINGS, Setting
 from experiments.report.runs import parse_run_name, run_cell
 from experiments.report.traces import COLUMNS as TRACE_COLUMNS
 
@@ -152,9 +152,12 @@ def stages(scale: str, out: Path, settings: tuple[str, ...] = CHOICES) -> list[S
     is mostly its process start, so a stage costs its seconds in a measured smoke run, by its
     number of jobs (docs/speed.md)."""
     s = f"scale={scale}"
-    seeds = "seed=" + ",".join(map(str, SEEDS[scale]))
+    st = SETTINGS["tables"]  # its seeds and the baselines' (its cells are the sweep files' table3, table4)
+    seeds = "seed=" + ",".join(map(str, st.seeds[scale]))
+    base_seeds = st.baseline_seeds[scale]
+    base = [*(["-m"] if len(base_seeds) > 1 else []), "seed=" + ",".join(map(str, base_seeds))]
     train, evaluate = ["-m", "a1_softmix.train", "-m", *SIDE_BY_SIDE], ["-m", "a1_softmix.evaluate", "-m"]
-    n = len(SEEDS[scale])
+    n = len(st.seeds[scale])
     runs = work_dir(scale) / "runs" / scale
     paper = scale == "paper"
 
@@ -165,7 +168,8 @@ def stages(scale: str, out: Path, settings: tuple[str, ...] = CHOICES) -> list[S
         Stage("evaluate Table III policies", [*evaluate, "+experiment=table3", seeds, s], cost(0.1 * n, 13 + 24 * n)),
         Stage("evaluate Table IV policies", [*evaluate, "+experiment=table4", seeds, s], cost(0.05 * n, 8 + 4 * n)),
         *[Stage(f"evaluate the {c} baseline ({t}, {tr})",
-                ["-m", "a1_softmix.evaluate", f"+task={t}", f"terrain={tr}", f"controller={c}", s], cost(0.03, 16))
+                ["-m", "a1_softmix.evaluate", f"+task={t}", f"terrain={tr}", f"controller={c}", *base, s],
+                cost(0.03 * len(base_seeds), 16))
           for t, tr, c in BASELINES],
         Stage(f"evaluate the MPC (velocity x flat,uneven x {len(MPC_EVAL_SEEDS[scale])} eval seeds)",
               [*evaluate, "+experiment=mpc", "eval.seed=" + ",".join(map(str, MPC_EVAL_SEEDS[scale])), s],
@@ -176,8 +180,9 @@ def stages(scale: str, out: Path, settings: tuple[str, ...] = CHOICES) -> list[S
               [*evaluate, "+task=dash", "controller=proposed", "ablation=no_torque", seeds, s], cost(0.05 * n, 8 + 4 * n)),
     ]
     tables = [
-        *[Stage(f"train the {c} baseline ({t}, {tr}, seed 1)",
-                ["-m", "a1_softmix.train", f"+task={t}", f"terrain={tr}", f"controller={c}", s], cost(1.0, 40))
+        *[Stage(f"train the {c} baseline ({t}, {tr}, seed {','.join(map(str, base_seeds))})",
+                ["-m", "a1_softmix.train", f"+task={t}", f"terrain={tr}", f"controller={c}", *base, s],
+                cost(1.0 * len(base_seeds), 40))
           for t, tr, c in BASELINES],
         # a command-line terrain= replaces the sweep file's terrain axis (Hydra's basic sweeper)
         Stage(f"train Table III flat policies (velocity x flat x proposed,hybrid x {n} seeds, one at a time)",
