@@ -31,7 +31,7 @@ def test_collect_copies_finished_runs_skips_training_ones_and_keeps_every_robot_
     _touch(later / "eval/none/traces.csv", "robot,step,w_torque\n0,0,0.5\n")  # velocity traces stay in runs/
     mpc = runs / "velocity_flat_mpc" / "seed1"  # evaluated only: no summary, no checkpoints
     _touch(mpc / "eval/none/metrics.json")
-    motor_mpc = runs / "velocity_flat_mpc_mujoco_a1_dc_motor" / "seed1"  # the MPC under another physics
+    motor_mpc = runs / "velocity_flat_mpc_a1_dc_motor" / "seed1"  # the MPC under another physics
     _touch(motor_mpc / "eval/none/metrics.json")
 
     reproduce.collect(runs, out)
@@ -51,7 +51,7 @@ def test_collect_copies_finished_runs_skips_training_ones_and_keeps_every_robot_
     reproduce.collect(runs, out)
     assert (out / "runs" / "dash_flat_proposed" / "seed1" / "eval/none/traces.csv.gz").read_bytes() == before
     assert (out / "runs" / "velocity_flat_mpc" / "seed1" / "eval/none/metrics.json").exists()
-    assert (out / "runs" / "velocity_flat_mpc_mujoco_a1_dc_motor" / "seed1" / "eval/none/metrics.json").exists()
+    assert (out / "runs" / "velocity_flat_mpc_a1_dc_motor" / "seed1" / "eval/none/metrics.json").exists()
 
 
 def test_a_misspelt_or_unknown_argument_stops_before_any_stage(capsys):
