@@ -93,8 +93,9 @@ def build(runs_root: Path, out: Path, legacy_root: Path | None = None, scale: st
     write_open_questions(runs_root, out, command)
     write_sanity_md(out, command, metrics)
     prog = progress(metrics, runs_root, out / "in_progress", scale, tuple(plan.SETTINGS))
+    open_done = open_trained(runs_root, scale)
     prog_md = progress_markdown(prog, scale, summaries, {n: load_summaries(runs_root, n) for n in plan.SETTINGS
-                                                         if n != "tables"}, open_trained(runs_root, scale))
+                                                         if n != "tables"}, open_done)
     name = plan.answer_setting()
     mine = prog[(prog.setting == name) & (prog.seed_kind == "seed")]
     robust = (E.evidence_markdown(by_set, robust_rows),
@@ -122,7 +123,7 @@ def build(runs_root: Path, out: Path, legacy_root: Path | None = None, scale: st
                  scale=scale, motor=motor and motor_physics_markdown(motor_rows, table=False),
                  trained=trained, robust=robust,
                  others=[(ev.label, E.view(runs_root, ev)) for ev in by_set if ev.setting != "tables"],
-                 beyond=beyond_markdown(beyond_rows(runs_root)), open_trained=open_trained(runs_root, scale))
+                 beyond=beyond_markdown(beyond_rows(runs_root)), open_trained=open_done)
     if legacy_root is not None:
         wrote = L.write_into(out / "STATUS.md", L.legacy_markdown(L.legacy_table(load_metrics(legacy_root), metrics)))
         print(f"{'wrote' if wrote else 'skipped'} the legacy table of {out / 'STATUS.md'}"

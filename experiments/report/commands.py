@@ -7,9 +7,9 @@ from __future__ import annotations
 import math
 import re
 
-from a1_softmix.config import controller_trainable, other_physics, override_args
+from a1_softmix.config import EvalConfig, controller_trainable, other_physics, override_args
 
-DEFAULT_EVAL_SEED = 12345  # a1_softmix.config.EvalConfig.seed
+DEFAULT_EVAL_SEED = EvalConfig.seed
 
 
 def training_command(summary: dict) -> str:
