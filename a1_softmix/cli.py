@@ -9,6 +9,7 @@ from pathlib import Path
 
 from a1_softmix.config import CONF_DIR, group_options
 from a1_softmix.errors import ConfigError, RunError
+from a1_softmix.overrides import override_dict
 
 # Every config group: each folder of conf/ with YAML files in it (task, terrain, controller, ...).
 CHECKED_GROUPS = tuple(sorted(d.name for d in CONF_DIR.iterdir() if d.is_dir() and any(d.glob("*.yaml"))))
@@ -22,8 +23,7 @@ def check_group_overrides(argv: list[str]) -> None:
     for arg in argv:
         if "=" not in arg or arg.startswith("hydra"):
             continue
-        key, value = arg.split("=", 1)
-        key = key.lstrip("+~")
+        (key, value), = override_dict([arg]).items()
         if key not in CHECKED_GROUPS:
             continue
         allowed = group_options(key)
@@ -37,8 +37,7 @@ def check_task_override(argv: list[str]) -> None:
     """The task group is not in the defaults list: require +task=... (or an experiment)."""
     if any(a.startswith("-") and a not in ("-m", "--multirun") for a in argv):
         return  # --help, --cfg job, ... : let Hydra answer
-    keys = {a.split("=", 1)[0].lstrip("+~") for a in argv if "=" in a}
-    if not keys & {"task", "experiment"}:
+    if not override_dict(argv).keys() & {"task", "experiment"}:
         opts = " or ".join(f"+task={t}" for t in group_options("task"))
         raise ConfigError(f"task: no task given; add {opts}")
 

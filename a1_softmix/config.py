@@ -18,6 +18,7 @@ from omegaconf import MISSING, OmegaConf
 from a1_softmix.control.stack import ABLATIONS, ControllerStack, StackConfig
 from a1_softmix.envs.batch import BatchSpec, ResetNoise
 from a1_softmix.errors import ConfigError
+from a1_softmix.overrides import override_key
 from a1_softmix.sim import terrain as terrain_mod
 from a1_softmix.sim.actuator import Actuator, ActuatorConfig
 from a1_softmix.sim.terrain import TerrainConfig
@@ -177,10 +178,8 @@ def arch_overrides(overrides) -> list[str]:
     """The command-line overrides (Hydra's, as typed) among ``overrides`` that choose the
     network: ``controller.granularity=leg``, ``train.actor.hidden_dims=[128,64,32]``,
     ``+actor=group_heads``."""
-    def key(o: str) -> str:
-        return o.split("=", 1)[0].lstrip("+~")
-
-    return [o for o in overrides if any(key(o) == k or key(o).startswith(k + ".") for k in ARCH_KEYS)]
+    return [o for o in overrides
+            if any(override_key(o) == k or override_key(o).startswith(k + ".") for k in ARCH_KEYS)]
 
 
 if not OmegaConf.has_resolver("a1.run_name"):

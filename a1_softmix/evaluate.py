@@ -33,6 +33,7 @@ from a1_softmix.control.stack import stack_layout
 from a1_softmix.envs.pool import RobotPool
 from a1_softmix.envs.vecenv import count_nonfinite_actions
 from a1_softmix.errors import ConfigError
+from a1_softmix.overrides import override_dict
 from a1_softmix.metrics import air_times, first_episode_mask, rmse, running_air_time
 from a1_softmix.observations import OBS_DIM
 from a1_softmix.policy import load_policy
@@ -148,7 +149,7 @@ def overrides_from_checkpoint(argv: list[str]) -> list[str]:
     the seed (those the command does not name) from the training config saved beside the
     checkpoint; ``main`` then checks everything else against it (and the network is the
     saved one)."""
-    given = {a.split("=", 1)[0].lstrip("+~"): a.split("=", 1)[1] for a in argv if "=" in a}
+    given = override_dict(argv)
     if "checkpoint" not in given or "experiment" in given:
         return argv
     ckpt = Path(given["checkpoint"])

@@ -18,6 +18,7 @@ from pathlib import Path
 from omegaconf import OmegaConf
 
 from a1_softmix.errors import ConfigError
+from a1_softmix.overrides import override_dict
 
 LOCK_NAME = ".lock"
 
@@ -65,9 +66,4 @@ def given_overrides() -> dict[str, str]:
     """key -> value of the running Hydra job's command-line overrides (+, ++ and ~ stripped)."""
     from hydra.core.hydra_config import HydraConfig
 
-    out = {}
-    for o in HydraConfig.get().overrides.task:
-        if "=" in o:
-            k, v = o.split("=", 1)
-            out[k.lstrip("+~")] = v
-    return out
+    return override_dict(HydraConfig.get().overrides.task)
