@@ -9,7 +9,7 @@ from pathlib import Path
 
 from a1_softmix.config import CONF_DIR, group_options
 from a1_softmix.errors import ConfigError, RunError
-from a1_softmix.overrides import override_dict
+from a1_softmix.overrides import override_dict, override_key
 
 # Every config group: each folder of conf/ with YAML files in it (task, terrain, controller, ...).
 CHECKED_GROUPS = tuple(sorted(d.name for d in CONF_DIR.iterdir() if d.is_dir() and any(d.glob("*.yaml"))))
@@ -23,7 +23,7 @@ def check_group_overrides(argv: list[str]) -> None:
     for arg in argv:
         if "=" not in arg or arg.startswith("hydra"):
             continue
-        (key, value), = override_dict([arg]).items()
+        key, value = override_key(arg), arg.split("=", 1)[1]
         if key not in CHECKED_GROUPS:
             continue
         allowed = group_options(key)

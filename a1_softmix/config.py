@@ -178,8 +178,10 @@ def arch_overrides(overrides) -> list[str]:
     """The command-line overrides (Hydra's, as typed) among ``overrides`` that choose the
     network: ``controller.granularity=leg``, ``train.actor.hidden_dims=[128,64,32]``,
     ``+actor=group_heads``."""
-    return [o for o in overrides
-            if any(override_key(o) == k or override_key(o).startswith(k + ".") for k in ARCH_KEYS)]
+    def chooses_network(key: str) -> bool:
+        return any(key == k or key.startswith(k + ".") for k in ARCH_KEYS)
+
+    return [o for o in overrides if chooses_network(override_key(o))]
 
 
 if not OmegaConf.has_resolver("a1.run_name"):

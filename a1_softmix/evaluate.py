@@ -33,9 +33,9 @@ from a1_softmix.control.stack import stack_layout
 from a1_softmix.envs.pool import RobotPool
 from a1_softmix.envs.vecenv import count_nonfinite_actions
 from a1_softmix.errors import ConfigError
-from a1_softmix.overrides import override_dict
 from a1_softmix.metrics import air_times, first_episode_mask, rmse, running_air_time
 from a1_softmix.observations import OBS_DIM
+from a1_softmix.overrides import override_dict
 from a1_softmix.policy import load_policy
 from a1_softmix.training_log import progress_bar
 from a1_softmix.sim.actuator import Actuator
