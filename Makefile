@@ -6,6 +6,9 @@ SCALE  ?= $(or $(scale),paper)
 # default: all of them), then the report
 SETTINGS ?= $(settings)
 STAMP  := .venv/.installed
+# pytest-xdist workers for `make test` (auto: one per core; JOBS=0 runs in this process).
+# Tests are grouped by file so a module's fixture (a tiny training) is built once.
+JOBS   ?= auto
 
 .PHONY: install test test-slow bench reproduce clean
 
@@ -18,8 +21,8 @@ $(STAMP): requirements.txt pyproject.toml
 	.venv/bin/pip install -q --no-deps --no-build-isolation -e .
 	touch $@
 
-test: install             ## fast tests (a few minutes on 2 cores)
-	OMP_NUM_THREADS=1 $(PY) -m pytest -q
+test: install             ## fast tests (a few minutes on 2 cores, one pytest worker per core)
+	OMP_NUM_THREADS=1 $(PY) -m pytest -q -n $(JOBS) --dist loadfile
 
 test-slow: install        ## learning checks and long simulations
 	OMP_NUM_THREADS=1 $(PY) -m pytest -q -m slow
