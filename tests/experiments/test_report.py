@@ -410,6 +410,16 @@ def test_machine_time_counts_a_one_worker_run_half_and_commits_cover_every_sessi
     assert run_commits(s, pd.DataFrame({"commit": ["e1", "c1"]})) == ["c1", "c2", "c3", "c4", "e1"]
 
 
+def test_runs_md_names_every_session_commit_of_a_resumed_training():
+    from experiments.report.readme import runs_markdown
+    base = {"task": "velocity", "terrain": "flat", "controller": "proposed", "scale": "paper", "num_envs": 256,
+            "iterations": 2000, "wall_s_total": 10.0, "final_mean_reward": 1.0, "command": "python -m a1_softmix.train"}
+    s = pd.DataFrame([{**base, "seed": 1, "commit": "bbb", "commits_all_sessions": ["aaa", "bbb"]},
+                      {**base, "seed": 2, "commit": "ccc"}])   # predates commits_all_sessions
+    rows = [ln for ln in runs_markdown(s, pd.DataFrame()).splitlines() if ln.startswith("| velocity")]
+    assert "| aaa, bbb |" in rows[0] and "| ccc |" in rows[1]
+
+
 def test_the_readme_links_each_seed_1_policy_and_gif_and_says_when_joints_sit_at_their_clamp(runs, tmp_path):
     out = tmp_path / "results"
     (out / "gifs").mkdir(parents=True)
