@@ -77,6 +77,9 @@ def resolve_resume(cfg, run_dir: Path) -> tuple[Path | None, dict | None]:
         return None, None
     if r in (True, "true", "auto"):
         found = checkpoints(run_dir)
+        if not found and (run_dir / "summary.json").exists():  # restored from results/: never overwrite it
+            raise ConfigError(f"resume={r}: {run_dir} holds a finished run of fewer iterations than "
+                              f"train.max_iterations and no model_<it>.pt to continue it from; move it away to train again")
         if not found:
             if r == "auto":
                 return None, None
@@ -110,6 +113,18 @@ def checkpoint_to_resume(cfg, run_dir: Path) -> Path | None:
     return ckpt
 
 
+def finished_record(run_dir: Path, max_iterations: int) -> dict | None:
+    """The summary.json of a run that has trained max_iterations, else None. The summary is
+    written only once the last iteration is saved, so it is the proof: a run restored from
+    results/ (experiments.restore: policy and summary, no checkpoints) counts as finished."""
+    path = run_dir / "summary.json"
+    if not path.exists():
+        return None
+    done = json.loads(path.read_text())
+    final = run_dir / f"model_{max_iterations - 1}.pt"
+    return done if final.exists() or int(done.get("iterations") or 0) >= max_iterations else None
+
+
 @hydra.main(config_path="../conf", config_name="config", version_base="1.3")
 @cli.one_line_errors
 def main(cfg) -> dict | None:
@@ -120,9 +135,8 @@ def main(cfg) -> dict | None:
               f"python -m a1_softmix.evaluate +task={cfg.task.name} terrain={cfg.terrain.name} "
               f"controller={cfg.controller.name}")
         return None
-    final = run_dir / f"model_{cfg.train.max_iterations - 1}.pt"
-    if final.exists() and (run_dir / "summary.json").exists():
-        done = json.loads((run_dir / "summary.json").read_text())
+    done = finished_record(run_dir, cfg.train.max_iterations)
+    if done is not None:
         check_setup(done, training_setup(cfg), run_dir, "move it away to train again")
         print(f"already trained: {run_dir} (delete it to train again)")
         return done

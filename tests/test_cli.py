@@ -81,6 +81,25 @@ def test_rerunning_a_finished_run_does_not_train_again(trained):
     assert "already trained" in r.stdout
 
 
+def test_a_run_restored_without_checkpoints_counts_as_finished_and_is_never_overwritten(trained, tmp_path):
+    """experiments.restore brings back a collected run: its policy and summary.json, no model_<it>.pt."""
+    import shutil
+
+    cwd = tmp_path / "copy"
+    shutil.copytree(trained, cwd)
+    d = _run_dir(cwd)
+    for f in d.glob("model_*.pt"):
+        f.unlink()
+    n = json.loads((d / "summary.json").read_text())["iterations"]
+    r = run_module("a1_softmix.train", "+task=velocity", *SMOKE, f"train.max_iterations={n}", cwd=cwd)
+    assert r.returncode == 0 and "already trained" in r.stdout, r.stderr[-2000:]
+    assert not list(d.glob("model_*.pt"))
+    policy = (d / "policy.pt").read_bytes()
+    r = run_module("a1_softmix.train", "+task=velocity", *SMOKE, f"train.max_iterations={n + 1}", cwd=cwd)
+    assert r.returncode != 0 and "no model_<it>.pt to continue it from" in r.stderr.strip().splitlines()[-1]
+    assert (d / "policy.pt").read_bytes() == policy and not list(d.glob("model_*.pt"))
+
+
 def test_a_final_checkpoint_without_its_summary_is_exported_not_trained_again(trained, tmp_path):
     """A run killed between its last save and its summary: the rerun exports and summarises."""
     import shutil
