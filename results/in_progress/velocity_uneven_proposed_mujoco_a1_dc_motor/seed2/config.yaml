@@ -25,10 +25,10 @@ task:
   episode_s: 20.0
   max_tilt_deg: 90.0
 terrain:
-  name: flat
+  name: uneven
   friction: 10.0
   restitution: 0.0
-  uneven: false
+  uneven: true
   height_range: 0.05
   grid: 0.2
   margin: 35.0
@@ -36,8 +36,8 @@ terrain:
   clip_to_plane: true
   plane_z: 0.0
 controller:
-  name: hybrid
-  mix: sum
+  name: proposed
+  mix: soft
   granularity: robot
   trainable: true
   pd:
@@ -45,6 +45,7 @@ controller:
     kd: 2.0
   members:
     joint_position: {}
+    ik: {}
     torque: {}
 actuator:
   name: a1_dc_motor
