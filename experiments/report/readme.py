@@ -28,12 +28,12 @@ def _sanity_cell(r: dict) -> str:
         f"{k} {fmt(r.get(k, float('nan')))} > {marks.BOUNDS[k]:g}" if k in marks.BOUNDS else k for k in broken)
 
 
-def session_commits(summary: dict) -> str:
+def session_commits(summary: dict) -> list[str]:
     """The commits one training ran at, a resumed run's every session in order (commits_all_sessions;
     the last session's commit where a summary.json predates it)."""
     sessions = summary.get("commits_all_sessions")
     got = sessions if isinstance(sessions, list) and sessions else [summary.get("commit")]
-    return ", ".join(str(c) for c in got if isinstance(c, str) and c) or "n/a"
+    return [c for c in got if isinstance(c, str) and c]
 
 
 def runs_markdown(summaries: pd.DataFrame, metrics: pd.DataFrame) -> str:
@@ -45,7 +45,7 @@ def runs_markdown(summaries: pd.DataFrame, metrics: pd.DataFrame) -> str:
             rows.append([run_label(r["task"], r["terrain"], r["controller"]), str(r["seed"]),
                          str(r.get("scale", "n/a")), str(r.get("num_envs", "n/a")),
                          str(r.get("iterations", "n/a")), fmt(r["_wall_s"], 1),
-                         fmt(r.get("final_mean_reward")), session_commits(r),
+                         fmt(r.get("final_mean_reward")), ", ".join(session_commits(r)) or "n/a",
                          f"`{training_command(r)}`" if isinstance(r.get("command"), str) else MISSING])
         out.append("Training runs (summary.json; wall time summed over every session of the run, resumes included):\n\n"
                    + md_table(["run", "seed", "scale", "robots", "iterations", "wall [s]", "final mean reward",
@@ -137,7 +137,7 @@ def run_commits(summaries: pd.DataFrame, metrics: pd.DataFrame) -> list[str]:
     or the last session's commit where a summary.json predates it) and every evaluation."""
     out = set()
     for r in summaries.to_dict("records") if not summaries.empty else []:
-        out.update(c for c in session_commits(r).split(", ") if c != "n/a")
+        out.update(session_commits(r))
     out.update(str(c) for c in metrics.get("commit", pd.Series(dtype=str)).dropna())
     return sorted(out)
 
