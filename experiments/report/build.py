@@ -106,7 +106,7 @@ def build(runs_root: Path, out: Path, legacy_root: Path | None = None, scale: st
         (out / "claims.md").unlink(missing_ok=True)  # a pipeline check has no verdicts to keep
     else:
         write_claims_md(out, command, claims, t3, t4, {ev: c for ev, c in by_set.items() if ev.setting != "tables"},
-                        claims_engines_markdown(claims, metrics))
+                        claims_engines_markdown(claims, metrics), robust_rows, plan.answer_setting())
     trained = trained_in_mujoco_markdown(trained_in_mujoco_rows(runs_root, metrics))
     motor_rows = motor_physics_rows(runs_root, out / "in_progress")
     motor = motor_physics_markdown(motor_rows)

@@ -42,12 +42,16 @@ FROM_TRAINING = (3,)
 W_TAU_ABOUT_ZERO = 0.1      # velocity policies: final w_tau at most this is "about 0"
 W_TAU_NONTRIVIAL = 0.1      # dash policy: final w_tau at least this is "kept"
 CONTACT_RATIO_MIN = 1.05    # claim 4: mean w_tau in contact / in flight at least this
+ONLY_WHERE_MEASURED = "only where measured"  # the qualifier of a 'supported' with some cells not run
 METHOD = ("Verdicts rest on the spread over seeds: a 95% Welch t interval for the difference of two independent"
           " seed groups (the MPC's seeds are its evaluation seeds), a paired t interval over seeds for the"
           " torque ablation of the same policies, a one-sample t interval against claim 3's and claim 4's"
           " thresholds. 'supported': the interval excludes no effect on the paper's side (claims 3 and 4: lies"
           " beyond the threshold); 'not supported': it lies entirely on the other side (claim 4: of a ratio of 1); 'unclear': it straddles no effect, or there is no interval (one seed on"
-          " a side), where the verdict says which way the means point."
+          " a side), where the verdict says which way the means point. Claim 3's velocity half is refuted at its"
+          " threshold: an interval entirely above it is 'not supported', whatever w_tau started at."
+          " A claim is 'not supported' if any one of its comparisons is, 'supported' only if all are,"
+          " 'unclear' otherwise."
           f" {marks.MARK}: the policy breaks a physics sanity bound (see the tables).")
 
 
@@ -139,7 +143,7 @@ def verdict(comps: list[Comparison | None], expected: int) -> str:
     comps = [c for c in comps if c is not None]
     if not comps:
         return "not measured"
-    where = ["only where measured"] if len(comps) < expected else []
+    where = [ONLY_WHERE_MEASURED] if len(comps) < expected else []
     if any(c.outcome == "not supported" for c in comps):
         return "not supported"
     if all(c.outcome == "supported" for c in comps):

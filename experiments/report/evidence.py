@@ -71,7 +71,9 @@ def robust(verdicts: dict[str, str]) -> str:
     if "not measured" in words.values():
         return "not measured"
     if len(set(words.values())) == 1:
-        return next(iter(words.values()))
+        word = next(iter(words.values()))
+        partial = word == "supported" and any(C.ONLY_WHERE_MEASURED in v for v in verdicts.values())
+        return f"{word} ({C.ONLY_WHERE_MEASURED})" if partial else word
     return "depends on the engine (" + "; ".join(f"{e}: {short_verdict(v)}" for e, v in verdicts.items()) + ")"
 
 
@@ -85,7 +87,7 @@ def answer(by_set: dict[EvidenceSet, list[tuple]]) -> list[tuple[int, str, str, 
     for i, title in enumerate(C.CLAIM_TITLES):
         r = robust({ENGINE_LABEL.get(ev.engine, ev.engine): by_set[ev][i][2] for ev in mine})
         t = verdict_word(by_set[tables[0]][i][2]) if tables else "not measured"
-        same = "n/a" if "not measured" in (r, t) else ("same" if t == r else f"differs ({t})")
+        same = "n/a" if "not measured" in (r, t) else ("same" if t == verdict_word(r) else f"differs ({t})")
         out.append((i + 1, title, r, same))
     return out
 

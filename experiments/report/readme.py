@@ -11,7 +11,7 @@ import pandas as pd
 from . import marks
 from .commands import eval_command, training_command
 from .runs import machine_wall_s, wall_s
-from .claims import METHOD
+from .claims import FROM_TRAINING, METHOD
 from .tables import CI_NOTE, T3_RATIOS, T4_RATIOS, extra_markdown
 from .text import MISSING, fmt, md_table, run_label, short_commit
 from .weights import W_POS, W_TAU
@@ -238,16 +238,19 @@ def banner(scale: str, summaries: pd.DataFrame, metrics: pd.DataFrame) -> str:
 
 
 def write_claims_md(out: Path, command: str, claims, t3: pd.DataFrame, t4: pd.DataFrame,
-                    others: dict | None = None, engines_md: str = "") -> str:
+                    others: dict | None = None, engines_md: str = "", robust_rows=(), robust_label: str = "") -> str:
     """results/claims.md: how the verdicts are decided, each claim's comparisons in full (the
     tables', then each other evidence set's: ``others``, evidence.EvidenceSet -> claims), the
-    tables' policies' verdicts in MuJoCo (``engines_md``), and where ours disagrees with the paper."""
+    tables' policies' verdicts in MuJoCo (``engines_md``), and where ours disagrees with the paper:
+    the tables' claims and the robust verdicts (``robust_rows`` of evidence.answer, of the setting
+    ``robust_label``)."""
     lines = ["# The paper's claims: every comparison", "", f"Made by `{command}` from the run files only.", "",
              METHOD, "", "## (a) The tables: PyBullet, a1_motor", ""]
     lines += [f"{num}. **{title}: {verdict}.** {text}." for num, title, verdict, text in claims]
     for ev, found in (others or {}).items():
         lines += ["", f"## {ev.label}", ""]
-        lines += [f"{num}. **{title}: {verdict}.** {text}." for num, title, verdict, text in found]
+        lines += [f"{num}. **{title}: {verdict}{' (from training: the same in every engine)' if num in FROM_TRAINING else ''}.**"
+                  f" {text}." for num, title, verdict, text in found]
     if engines_md:
         lines += ["", "## The tables' policies in MuJoCo", "",
                   "Which of the tables' verdicts hold when the same policies run in MuJoCo (claims 3 and 4 rest on"
@@ -256,6 +259,8 @@ def write_claims_md(out: Path, command: str, claims, t3: pd.DataFrame, t4: pd.Da
               "The unit-free ratios beside the paper's (its returns have no stated units), and every claim"
               " our runs do not support or whose means do not all point the paper's way.", ""]
     dis = disagreements(t3, t4, [(c[0], c[1], c[2]) for c in claims])
+    dis += [f"claim ({num}) \"{title}\" under {robust_label}: {r} (the robust verdict)"
+            for num, title, r, _ in robust_rows if r.startswith(("not supported", "depends"))]
     lines += [f"- {d}" for d in dis] if dis else ["- nothing measured to compare."]
     text = "\n".join(lines) + "\n"
     (out / "claims.md").write_text(text)
@@ -334,7 +339,8 @@ def write_readme(out: Path, command: str, summaries, metrics, t3, t4, figures: d
         lines += ["## The paper's claims", "",
                   S.claims_markdown(claims, metrics, fw, contact),
                   "Each verdict rests on 95% t intervals over seeds (supported: the interval lies on the paper's"
-                  " side of no effect; not supported: on the other side; unclear: it straddles it, or one seed)."
+                  " side of no effect; not supported: on the other side; unclear: it straddles it, or one seed;"
+                  " a claim is not supported if any one of its comparisons is, supported only if all are)."
                   " Every comparison with its interval, and the method: [claims.md](claims.md).", ""]
         if robust:
             lines += ["The same rules on each evidence set (experiments/plan.py SETTINGS); robust: the verdict the"

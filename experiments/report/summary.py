@@ -43,6 +43,8 @@ def verdict_word(verdict: str) -> str:
 def short_verdict(verdict: str) -> str:
     """A verdict as the claims table shows it: its word, and for 'unclear' which way the means point."""
     word = verdict_word(verdict)
+    if word == "supported" and C.ONLY_WHERE_MEASURED in verdict:
+        return f"supported ({C.ONLY_WHERE_MEASURED})"  # some of its cells were not run: say so
     if word != "unclear":
         return word
     for long, short in (("the means agree with the paper", "the means agree"),

@@ -58,12 +58,13 @@ def test_engines_that_agree_give_the_robust_verdict_and_engines_that_differ_say_
     b, c = (by[ev][1][2] for ev in E.evidence_sets()[1:])
     assert b.startswith("supported") and c.startswith("not supported")
     rows = E.answer(by)
-    assert rows[1][2] == "depends on the engine (MuJoCo: supported; PyBullet: not supported)"
+    # only the dash is run: MuJoCo's support is only where measured, and the page says so
+    assert rows[1][2] == "depends on the engine (MuJoCo: supported (only where measured); PyBullet: not supported)"
     assert rows[0][2] == "not measured" and rows[0][3] == "n/a"  # no MPC, no velocity cell
     _dash(tmp_path / "same", [199, 200, 201, 200, 200], [149, 150, 151, 150, 150], [199, 200, 201, 200, 200],
           [149, 150, 151, 150, 150])
     rows = E.answer({ev: E.claims_of(tmp_path / "same", ev) for ev in E.evidence_sets()})
-    assert rows[1][2] == "supported" and rows[1][3] == "n/a"  # the tables have no run here
+    assert rows[1][2] == "supported (only where measured)" and rows[1][3] == "n/a"  # the tables have no run here
     md = E.evidence_markdown(by, E.answer(by))
     assert "| 2 | proposed beats hybrid (velocity flat, uneven, dash) |" in md and "(b) motor_physics in MuJoCo" in md
     claim3 = next(ln for ln in md.splitlines() if ln.startswith("| 3 |"))
@@ -71,6 +72,28 @@ def test_engines_that_agree_give_the_robust_verdict_and_engines_that_differ_say_
     assert "from training" not in next(ln for ln in md.splitlines() if ln.startswith("| 2 |"))
     sentence = E.robust_sentence(E.answer(by), "1 of 36 planned trainings evaluated")
     assert "claim 2 depends on the engine" in sentence and sentence.endswith("(1 of 36 planned trainings evaluated).")
+
+
+def test_robust_keeps_only_where_measured_when_an_engine_lacks_cells():
+    assert E.robust({"MuJoCo": "supported (only where measured)", "PyBullet": "supported"}) == \
+        "supported (only where measured)"
+    assert E.robust({"MuJoCo": "supported", "PyBullet": "supported"}) == "supported"
+
+
+def test_claims_md_lists_a_robust_contradiction_among_the_disagreements(tmp_path):
+    import pandas as pd
+
+    from experiments.report.readme import write_claims_md
+
+    rows = [(2, "b", "unclear", "same"), (3, "c", "not supported", "differs (unclear)"),
+            (4, "d", "depends on the engine (MuJoCo: supported; PyBullet: unclear)", "n/a")]
+    text = write_claims_md(tmp_path, "cmd", [], pd.DataFrame(), pd.DataFrame(), robust_rows=rows,
+                           robust_label="motor_physics")
+    dis = text.split("## Where ours disagrees with the paper")[1]
+    assert 'claim (3) "c" under motor_physics: not supported (the robust verdict)' in dis
+    assert 'claim (4) "d" under motor_physics: depends on the engine' in dis
+    assert 'claim (2)' not in dis
+    assert "if any one of its comparisons is" in text  # the combining rule is published
 
 
 def test_robust_needs_every_engine():

@@ -319,4 +319,6 @@ def test_the_claims_table_shortens_a_verdict_to_its_word_and_where_the_means_poi
                          " (2 of 3 comparisons))") == "unclear (the means agree in 2 of 3)"
     assert short_verdict("unclear (one seed: no interval; the means go against the paper)") == \
         "unclear (the means go against)"
-    assert short_verdict("supported (only where measured)") == "supported"
+    assert short_verdict("supported") == "supported"
+    # some cells not run: the table keeps the qualifier rather than pass for a full support
+    assert short_verdict("supported (only where measured)") == "supported (only where measured)"
