@@ -257,6 +257,12 @@ def engine_view(metrics: pd.DataFrame, engine: str) -> pd.DataFrame:
         return metrics.iloc[0:0]
     parts = metrics.protocol.str.extract(ENGINE_PART)
     ran_on = parts[1].fillna(metrics.get("trained_engine", pd.Series("pybullet", index=metrics.index)))
+    if "engine" in metrics:  # the engine metrics.json records must be the one its folder names
+        bad = metrics.engine.notna() & (metrics.engine != ran_on)
+        if bad.any():
+            r = metrics[bad].iloc[0]
+            raise ValueError(f"{r.get('eval_path', r.get('tag'))}: metrics.json records engine {r.engine!r},"
+                             f" its folder's name says {ran_on[bad].iloc[0]!r}")
     m = metrics[ran_on == engine].copy()
     m["protocol"] = m.protocol.str.replace(ENGINE_PART, lambda x: x.group(1), regex=True)
     return m

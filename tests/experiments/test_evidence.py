@@ -30,6 +30,16 @@ def _dash(root: Path, proposed_mj, hybrid_mj, proposed_pb, hybrid_pb) -> None:
             _eval(root, st.run_name("dash", "flat", ctrl), seed, "none_pybullet", b)
 
 
+def test_engine_view_refuses_an_evaluation_whose_metrics_name_another_engine_than_its_folder(tmp_path):
+    import pytest
+
+    run = plan.SETTINGS["motor_physics"].run_name("dash", "flat", "proposed")
+    _eval(tmp_path, run, 1, "none", 200.0, engine="mujoco")
+    _eval(tmp_path, run, 1, "none_pybullet", 190.0, engine="mujoco")  # a MuJoCo result filed as PyBullet's
+    with pytest.raises(ValueError, match=r"none_pybullet: metrics.json records engine 'mujoco'.*'pybullet'"):
+        engine_view(load_metrics(tmp_path, "motor_physics"), "mujoco")
+
+
 def test_the_evidence_sets_are_the_tables_in_pybullet_then_motor_physics_in_mujoco_and_pybullet():
     got = [(ev.key, ev.setting, ev.engine) for ev in E.evidence_sets()]
     assert got == [("a", "tables", "pybullet"), ("b", "motor_physics", "mujoco"), ("c", "motor_physics", "pybullet")]
