@@ -132,7 +132,11 @@ class Runner(OnPolicyRunner):
                 open(os.devnull, "w") as quiet, contextlib.redirect_stdout(quiet):
             self.progress.bar = bar
             try:
-                self.learn(total_iterations - start)
+                # A resume resets every robot at once; with a policy that no longer falls they would
+                # time out together from then on, gaits phase-locked (weights.csv's mean w_tau then
+                # swings by 0.1 step to step, against 0.007 before). Random episode lengths (legged_gym's
+                # init_at_random_ep_len) spread them out again within one episode.
+                self.learn(total_iterations - start, init_at_random_ep_len=start > 0)
             finally:
                 self.progress.bar = None
 

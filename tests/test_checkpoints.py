@@ -137,3 +137,33 @@ def test_a_checkpoint_without_episode_stats_still_resumes(tmp_path):
     resumed = _runner(0)
     resumed.load(str(tmp_path / "model_3.pt"))
     assert len(resumed.logger.rewbuffer) == 0 and resumed.wall_s_before >= 12.5
+
+
+class _Env:
+    """What rsl-rl's learn touches before its first iteration: every robot just reset."""
+    max_episode_length = 1000
+
+    def __init__(self, n: int):
+        self.episode_length_buf = torch.zeros(n, dtype=torch.long)
+
+    def get_observations(self):
+        return torch.zeros(len(self.episode_length_buf), 3)
+
+
+def _ready(r: Runner, n: int = 4096) -> Runner:
+    r.env, r.device, r.is_distributed, r.cfg = _Env(n), "cpu", False, {"num_steps_per_env": 1}
+    r.alg.train_mode = lambda: None
+    r.logger.init_logging_writer, r.logger.writer = (lambda: None), None  # no files: nothing saved
+    r.progress = type("P", (), {"bar": None})()
+    return r
+
+
+def test_a_resume_spreads_the_robots_episode_lengths_so_their_gaits_do_not_phase_lock():
+    resumed = _ready(_runner(1374))
+    resumed.learn_with_bar(1374)  # nothing left to run: only what happens before the first iteration
+    lens = resumed.env.episode_length_buf
+    assert 0 <= int(lens.min()) and int(lens.max()) < 1000
+    assert len(torch.unique(lens)) > 900  # 4096 draws over 1000 values: nearly every value appears
+    fresh = _ready(_runner(0))
+    fresh.learn_with_bar(0)
+    assert int(fresh.env.episode_length_buf.abs().sum()) == 0  # a first start keeps the recipe's start
