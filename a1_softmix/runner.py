@@ -136,9 +136,36 @@ class Runner(OnPolicyRunner):
                 # time out together from then on, gaits phase-locked (weights.csv's mean w_tau then
                 # swings by 0.1 step to step, against 0.007 before). Random episode lengths (legged_gym's
                 # init_at_random_ep_len) spread them out again within one episode.
+                if start > 0:
+                    self._skip_cut_episodes()
                 self.learn(total_iterations - start, init_at_random_ep_len=start > 0)
             finally:
                 self.progress.bar = None
+
+    def _skip_cut_episodes(self) -> None:
+        """Leave each robot's first episode after a resume out of the logged returns and lengths:
+        the random start cut it short, so it would drag the mean reward (and a run's
+        final_mean_reward) down for an episode's worth of iterations. Training still learns
+        from its steps (a time-out, bootstrapped)."""
+        log, orig = self.logger, self.logger.process_env_step
+        cut = torch.ones(self.env.num_envs, dtype=torch.bool)  # robots still in their first episode
+
+        def process_env_step(rewards, dones, extras, intrinsic_rewards=None):
+            done = dones.reshape(-1) > 0
+            first = cut & done
+            if first.any():  # the env's per-episode terms (A1VecEnv._episode_log: one value per done robot)
+                whole = ~first[done]
+                per_episode = {k for k, v in extras.get("log", {}).items() if torch.is_tensor(v) and v.shape[:1] == whole.shape}
+                extras = {**extras, "log": {k: (v[whole] if k in per_episode else v) for k, v in extras.get("log", {}).items()
+                                            if k not in per_episode or whole.any()}}  # none left: no key, as no episode
+            orig(rewards, (done & ~first).to(dones.dtype).reshape(dones.shape), extras, intrinsic_rewards)
+            if first.any():  # what rsl-rl does for a done episode, without logging it
+                for buf in ("cur_reward_sum", "cur_episode_length", "cur_ereward_sum", "cur_ireward_sum"):
+                    if hasattr(log, buf):
+                        getattr(log, buf)[first] = 0
+                cut[first] = False
+
+        log.process_env_step = process_env_step
 
     def close_log(self) -> None:
         """Flush the TensorBoard events (rsl-rl stops its writer only after the last iteration)."""

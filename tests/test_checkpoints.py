@@ -144,7 +144,7 @@ class _Env:
     max_episode_length = 1000
 
     def __init__(self, n: int):
-        self.episode_length_buf = torch.zeros(n, dtype=torch.long)
+        self.num_envs, self.episode_length_buf = n, torch.zeros(n, dtype=torch.long)
 
     def get_observations(self):
         return torch.zeros(len(self.episode_length_buf), 3)
@@ -154,6 +154,7 @@ def _ready(r: Runner, n: int = 4096) -> Runner:
     r.env, r.device, r.is_distributed, r.cfg = _Env(n), "cpu", False, {"num_steps_per_env": 1}
     r.alg.train_mode = lambda: None
     r.logger.init_logging_writer, r.logger.writer = (lambda: None), None  # no files: nothing saved
+    r.logger.process_env_step = lambda *a: None
     r.progress = type("P", (), {"bar": None})()
     return r
 
@@ -167,3 +168,32 @@ def test_a_resume_spreads_the_robots_episode_lengths_so_their_gaits_do_not_phase
     fresh = _ready(_runner(0))
     fresh.learn_with_bar(0)
     assert int(fresh.env.episode_length_buf.abs().sum()) == 0  # a first start keeps the recipe's start
+
+
+def test_after_a_resume_each_robots_cut_first_episode_is_not_logged_and_its_next_one_is():
+    """The random start cuts each robot's first episode after a resume short: its return would
+    drag the logged mean reward down, so rsl-rl's Logger (the real one) never sees it."""
+    from rsl_rl.utils.logger import Logger
+
+    r = _runner(100)
+    r.env = _Env(2)
+    r.logger = Logger(None, {"algorithm": {}}, {}, 2, False, 1, 0, "cpu")
+    r.logger.writer = object()  # logging on (rsl-rl skips everything without a writer)
+    r.logger.rewbuffer.extend([50.0] * 3)  # the episodes before the interrupt, from the checkpoint
+    r._skip_cut_episodes()
+    one = torch.ones(2)
+
+    def step(done0: int, done1: int):
+        dones = torch.tensor([done0, done1])
+        r.logger.process_env_step(one, dones, {"log": {"/reward/x": torch.arange(float(dones.sum())),
+                                                       "/episode/nonfinite_resets": 0.0}})
+
+    step(0, 0)
+    step(1, 0)  # robot 0's cut first episode (2 steps): not logged, and no per-episode term either
+    assert list(r.logger.rewbuffer) == [50.0] * 3
+    assert "/reward/x" not in r.logger.ep_extras[-1] and r.logger.ep_extras[-1]["/episode/nonfinite_resets"] == 0.0
+    step(1, 1)  # robot 0's first whole episode (1 step) is logged; robot 1's cut one (3 steps) is not
+    assert list(r.logger.rewbuffer) == [50.0] * 3 + [1.0] and list(r.logger.lenbuffer) == [1.0]
+    assert r.logger.ep_extras[-1]["/reward/x"].tolist() == [0.0]  # robot 0's term, robot 1's dropped
+    step(1, 1)  # both whole now
+    assert list(r.logger.rewbuffer)[-2:] == [1.0, 1.0]
