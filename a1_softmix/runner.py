@@ -153,11 +153,8 @@ class Runner(OnPolicyRunner):
         def process_env_step(rewards, dones, extras, intrinsic_rewards=None):
             done = dones.reshape(-1) > 0
             first = cut & done
-            if first.any():  # the env's per-episode terms (A1VecEnv._episode_log: one value per done robot)
-                whole = ~first[done]
-                per_episode = {k for k, v in extras.get("log", {}).items() if torch.is_tensor(v) and v.shape[:1] == whole.shape}
-                extras = {**extras, "log": {k: (v[whole] if k in per_episode else v) for k, v in extras.get("log", {}).items()
-                                            if k not in per_episode or whole.any()}}  # none left: no key, as no episode
+            if first.any():
+                extras = {**extras, "log": _whole_episodes_only(extras.get("log", {}), ~first[done])}
             orig(rewards, (done & ~first).to(dones.dtype).reshape(dones.shape), extras, intrinsic_rewards)
             if first.any():  # what rsl-rl does for a done episode, without logging it
                 for buf in ("cur_reward_sum", "cur_episode_length", "cur_ereward_sum", "cur_ireward_sum"):
@@ -171,3 +168,17 @@ class Runner(OnPolicyRunner):
         """Flush the TensorBoard events (rsl-rl stops its writer only after the last iteration)."""
         if self.logger.writer is not None:
             self.logger.stop_logging_writer()
+
+
+def _whole_episodes_only(log: dict, whole: torch.Tensor) -> dict:
+    """The env's step log (A1VecEnv._episode_log) with its per-episode values (tensors of one
+    value per robot done this step) kept only where ``whole`` (bool, one per done robot); a key
+    left with no episode is dropped, as the env does on a step where no episode ended."""
+    out = {}
+    for k, v in log.items():
+        if torch.is_tensor(v) and v.shape[:1] == whole.shape:
+            if whole.any():
+                out[k] = v[whole]
+        else:
+            out[k] = v
+    return out
