@@ -78,15 +78,11 @@ def build(runs_root: Path, out: Path, legacy_root: Path | None = None, scale: st
     setting_figures = {name: _setting_figures(runs_root, out, name) for name, st in plan.SETTINGS.items()
                        if st.table and name != "tables"}
 
-    v4, txt4, stats4 = C.claim_contact(tr_all, marks.mark(seed_table(metrics, "dash", "flat", "proposed")))
-    claims = [
-        (1, C.CLAIM_TITLES[0], *C.claim_mpc_best(metrics)),
-        (2, C.CLAIM_TITLES[1], *C.claim_proposed_beats_hybrid(metrics)),
-        (3, C.CLAIM_TITLES[2], *C.claim_w_tau(fw, metrics)),
-        (4, C.CLAIM_TITLES[3], v4, txt4),
-        (5, C.CLAIM_TITLES[4], *C.claim_no_torque(metrics)),
-    ]
-    by_set = {ev: (claims if ev.setting == "tables" else E.claims_of(runs_root, ev)) for ev in E.evidence_sets()}
+    # every evidence set's claims, the tables' included, by one path (evidence.claims_of: its
+    # engine's evaluations only); the contact statistics are the figure caption's
+    by_set = {ev: E.claims_of(runs_root, ev) for ev in E.evidence_sets()}
+    claims = next(c for ev, c in by_set.items() if ev.setting == "tables")
+    _, _, stats4 = C.claim_contact(tr_all, marks.mark(seed_table(metrics, "dash", "flat", "proposed")))
     robust_rows = E.answer(by_set)
     write_runs_md(out, command, summaries, metrics, fw,
                   [(n, load_summaries(runs_root, n), load_metrics(runs_root, n)) for n in plan.SETTINGS if n != "tables"])
