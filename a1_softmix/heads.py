@@ -37,6 +37,8 @@ def action_groups(layout) -> dict[str, list[int]]:
     out: dict[str, list[int]] = {}
     start = 0
     for name, width in layout.parts:
+        if not width:  # a group of one member (PD alone) has no logits
+            continue
         member = name.split("/", 1)[1] if name.startswith("logits/") else name
         out.setdefault(reg[member].kind, []).extend(range(start, start + width))
         start += width
@@ -51,6 +53,11 @@ def actor_config(actor_cfg: dict, layout) -> dict:
     return {**actor_cfg, "groups": action_groups(layout)}
 
 
+def model_class(actor_cfg: dict) -> type:
+    """The rsl-rl model class an actor config builds: GroupHeadsModel or rsl-rl's MLPModel."""
+    return GroupHeadsModel if actor_cfg.get("class_name") == CLASS_NAME else MLPModel
+
+
 class GroupHeads(nn.Module):
     """(n, in_dim) -> trunk -> one head per group -> (n, out_dim) in the action layout's order."""
 
@@ -62,7 +69,9 @@ class GroupHeads(nn.Module):
             layers += [nn.Linear(d, h), resolve_nn_activation(activation)]
             d = h
         self.trunk = nn.Sequential(*layers)
-        self.heads = nn.ModuleList([MLP(d, len(idx), dims, activation) for dims, idx in heads])
+        # a head with no hidden layer is one linear map (rsl-rl's MLP needs a hidden layer)
+        self.heads = nn.ModuleList([MLP(d, len(idx), dims, activation) if dims else nn.Linear(d, len(idx))
+                                    for dims, idx in heads])
         order = torch.tensor([i for _, idx in heads for i in idx])
         self.register_buffer("inverse", torch.argsort(order))  # head outputs -> layout positions
 

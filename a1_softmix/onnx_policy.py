@@ -127,14 +127,16 @@ def load(path: Path | str, obs_dim: int, num_actions: int) -> Callable[[np.ndarr
 
 
 def actor_from_torchscript(module: torch.jit.ScriptModule, obs_dim: int, num_actions: int, actor_cfg: dict):
-    """The rsl-rl MLPModel whose TorchScript export ``module`` is (rsl-rl's _TorchMLPModel
-    holds the actor's obs_normalizer and mlp under the actor's own names)."""
-    from rsl_rl.models import MLPModel
+    """The rsl-rl model (MLPModel, or heads.GroupHeadsModel: ``actor_cfg`` through
+    heads.actor_config) whose TorchScript export ``module`` is (rsl-rl's _TorchMLPModel holds the
+    actor's obs_normalizer and mlp under the actor's own names)."""
     from tensordict import TensorDict
+
+    from a1_softmix import heads
 
     cfg = {k: v for k, v in actor_cfg.items() if k != "class_name"}
     probe = TensorDict({"policy": torch.zeros(1, obs_dim)}, batch_size=[1])
-    actor = MLPModel(probe, {"actor": ["policy"]}, "actor", num_actions, **cfg)
+    actor = heads.model_class(actor_cfg)(probe, {"actor": ["policy"]}, "actor", num_actions, **cfg)
     missing, unexpected = actor.load_state_dict(module.state_dict(), strict=False)
     if unexpected or any(not k.startswith("distribution") for k in missing):
         raise ConfigError(f"the TorchScript policy does not fit the actor: missing {missing}, unexpected {unexpected}")

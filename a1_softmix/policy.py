@@ -14,11 +14,9 @@ from typing import Callable
 
 import numpy as np
 import torch
-from rsl_rl.models import MLPModel
 from tensordict import TensorDict
 
 from a1_softmix import checkpoints, heads, onnx_policy
-from a1_softmix.heads import GroupHeadsModel
 from a1_softmix.errors import ConfigError
 
 Policy = Callable[[np.ndarray], np.ndarray]  # (n, obs_dim) float32 -> (n, num_actions)
@@ -57,8 +55,7 @@ def load_policy(path: str | Path, obs_dim: int, num_actions: int, actor_cfg: dic
                               f"({type(e).__name__})") from None
         cfg = {k: v for k, v in actor_cfg.items() if k != "class_name"}
         probe = TensorDict({"policy": torch.zeros(1, obs_dim)}, batch_size=[1])
-        model = GroupHeadsModel if actor_cfg.get("class_name") == heads.CLASS_NAME else MLPModel
-        actor = model(probe, {"actor": ["policy"]}, "actor", num_actions, **cfg)
+        actor = heads.model_class(actor_cfg)(probe, {"actor": ["policy"]}, "actor", num_actions, **cfg)
         try:
             actor.load_state_dict(state)
         except RuntimeError:

@@ -12,6 +12,7 @@ the iteration to ``Progress``: a training.csv row, the bar, and the runner's cal
 from __future__ import annotations
 
 import csv
+import os
 import statistics
 import sys
 from pathlib import Path
@@ -33,15 +34,20 @@ def progress_bar(**kwargs) -> tqdm:
 
 def restart_csv(path: Path, header: list[str], keep) -> None:
     """Rewrite a per-step CSV with ``header`` and only the rows whose first column (an int)
-    passes ``keep``: on resume, the rows of the interrupted, unsaved part go."""
-    rows = []
+    passes ``keep``: on resume, the rows of the interrupted, unsaved part go, and so does a last
+    row cut short by the interruption (fewer fields than the file's header). Written to a
+    temporary file and renamed over the old one, so an interruption here loses no history."""
+    rows, width = [], None
     if path.exists():
         with path.open(newline="") as f:
-            rows = [r for r in csv.reader(f)][1:]
-    with path.open("w", newline="") as f:
+            found = list(csv.reader(f))
+        width, rows = (len(found[0]), found[1:]) if found else (None, [])
+    tmp = path.with_name(path.name + ".tmp")
+    with tmp.open("w", newline="") as f:
         w = csv.writer(f)
         w.writerow(header)
-        w.writerows(r for r in rows if r and keep(int(r[0])))
+        w.writerows(r for r in rows if r and len(r) == width and r[0].isdigit() and keep(int(r[0])))
+    os.replace(tmp, path)
 
 
 class WeightsCSV:

@@ -19,7 +19,7 @@ from pathlib import Path
 import torch
 from omegaconf import OmegaConf
 
-from a1_softmix import observations, onnx_policy
+from a1_softmix import heads, observations, onnx_policy
 from a1_softmix.control.stack import stack_layout
 from a1_softmix.errors import RunError
 
@@ -32,7 +32,8 @@ def export_run(run: Path) -> float:
     layout = stack_layout(cfg.controller)
     module = torch.jit.load(str(run / "policy.pt"), map_location="cpu").eval()
     actor = onnx_policy.actor_from_torchscript(module, observations.OBS_DIM, layout.action_dim,
-                                               OmegaConf.to_container(cfg.train.actor, resolve=True))
+                                               heads.actor_config(OmegaConf.to_container(cfg.train.actor, resolve=True),
+                                                                  layout))
     out = run / "policy.onnx"
     onnx_policy.export(actor, out, onnx_policy.layout_metadata(observations.layout(), layout.parts))
     try:

@@ -11,7 +11,7 @@
 - Every stash, ``results/in_progress/<run>/seed<N>/`` (``experiments.stash``), puts its
   checkpoint and logs back, unless the run there already has a checkpoint as new or a
   summary.json; the training then resumes from it.
-A run directory that is training (checkpoints, no summary.json) is left as it is.
+A run directory that is training (checkpoints or a training.csv, no summary.json) is left as it is.
 The inverse of ``experiments.reproduce.collect`` and ``experiments.stash``.
 """
 
@@ -30,13 +30,20 @@ def newest_iteration(run: Path) -> int:
     return found[-1][0] if found else -1
 
 
+def is_training(run: Path) -> bool:
+    """A run directory a training is writing: a checkpoint or a training.csv, no summary.json
+    (a training's first checkpoint comes 50 iterations after its training.csv)."""
+    return (newest_iteration(run) >= 0 or (run / "training.csv").exists()) and not (run / "summary.json").exists()
+
+
 def restore_collected(src: Path, dst: Path) -> int:
     """Copy a collected run (src) into dst, keeping files dst has; returns files copied.
-    A dst that is training is not touched (-1)."""
-    if newest_iteration(dst) >= 0 and not (dst / "summary.json").exists():
+    A dst that is training is not touched (-1). summary.json goes first, so a restore cut short
+    leaves a folder that the next restore completes, not one that looks like a training."""
+    if is_training(dst):
         return -1
     n = 0
-    for f in sorted(p for p in src.rglob("*") if p.is_file()):
+    for f in sorted((p for p in src.rglob("*") if p.is_file()), key=lambda p: (p.name != "summary.json", p)):
         to = dst / f.relative_to(src)
         if not to.exists():
             to.parent.mkdir(parents=True, exist_ok=True)

@@ -7,6 +7,7 @@ from typing import Callable
 
 from omegaconf import OmegaConf
 
+from a1_softmix import heads
 from a1_softmix.config import batch_spec, fixed_command
 from a1_softmix.control.stack import stack_layout
 from a1_softmix.envs.batch import RobotBatch, allocate
@@ -30,7 +31,7 @@ def one_robot_rollout(cfg, checkpoint: str | None, seconds: float, seed: int,
     if stack.action_dim > 0:
         if not checkpoint:
             raise SystemExit(f"controller={cfg.controller.name} needs --checkpoint (policy.pt or model_<it>.pt)")
-        actor_cfg = OmegaConf.to_container(cfg.train.actor, resolve=True)
+        actor_cfg = heads.actor_config(OmegaConf.to_container(cfg.train.actor, resolve=True), stack)
         policy = load_policy(checkpoint, OBS_DIM, stack.action_dim, actor_cfg)
     buffers = allocate(spec)
     batch = RobotBatch(spec, 0, 1, buffers)

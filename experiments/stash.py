@@ -45,7 +45,7 @@ def resume_note(run: Path, ckpt: Path, runs: Path) -> str:
         commits = ", ".join(c[:7] for c in infos.get("commits", [])) or "not recorded"
     except Exception as e:  # noqa: BLE001  (not a torch file, or an unsafe one: say so, keep the stash)
         commits = f"unknown (the checkpoint could not be read: {str(e).splitlines()[0][:160]})"
-    it = ckpt.stem.split("_")[1]
+    it = iteration(ckpt)
     dst = f"{runs.as_posix()}/{name}"
     return (f"# {name} at iteration {it}\n\n"
             f"Checkpoint `{ckpt.name}`, trained at commits {commits}.\n"
@@ -61,6 +61,11 @@ def last_checkpoint(run: Path, settle_s: float = SETTLE_S) -> Path | None:
     found = [(int(m.group(1)), p) for p in run.glob("model_*.pt")
              if (m := re.fullmatch(r"model_(\d+)\.pt", p.name)) and now - p.stat().st_mtime >= settle_s]
     return max(found)[1] if found else None
+
+
+def iteration(ckpt: Path) -> int:
+    """The iteration in a checkpoint's name (``model_<it>.pt``)."""
+    return int(ckpt.stem.split("_")[1])
 
 
 def stashed_checkpoint(dst: Path) -> Path | None:
@@ -93,17 +98,30 @@ def stash_run(run: Path, dst: Path, runs: Path, every_s: float = EVERY_S) -> str
     stashed = stashed_checkpoint(dst)
     if stashed is not None and stashed.name == ckpt.name:
         return None
+    if stashed is not None and iteration(ckpt) < iteration(stashed):
+        # a run started again from scratch beside a stash that was never restored: the stash is
+        # the further training, so it is never replaced by an earlier checkpoint
+        return (f"{name}: {stashed.name} kept: the run's {ckpt.name} is behind it (python -m experiments.restore"
+                f" puts the stash back; delete {dst} to stash the new run)")
     if not due(ckpt, stashed, every_s):
         return f"{name}: {stashed.name} kept ({ckpt.name} is under {every_s / 60:g} min of training later)"
-    if dst.exists():
-        shutil.rmtree(dst)
-    dst.mkdir(parents=True)
-    shutil.copy2(ckpt, dst / ckpt.name)
+    # written beside the old stash, then swapped in: an interrupted copy never loses the old one
+    tmp, old = dst.with_name(dst.name + ".tmp"), dst.with_name(dst.name + ".old")
+    for d in (tmp, old):
+        if d.exists():
+            shutil.rmtree(d)
+    tmp.mkdir(parents=True)
+    shutil.copy2(ckpt, tmp / ckpt.name)
     for src, fname in ((run / ".hydra" / "config.yaml", "config.yaml"), (run / "training.csv", "training.csv"),
                        (run / "weights.csv", "weights.csv")):
         if src.exists():
-            shutil.copy2(src, dst / fname)
-    (dst / "RESUME.md").write_text(resume_note(run, ckpt, runs))
+            shutil.copy2(src, tmp / fname)
+    (tmp / "RESUME.md").write_text(resume_note(run, ckpt, runs))
+    if dst.exists():
+        dst.rename(old)
+    tmp.rename(dst)
+    if old.exists():
+        shutil.rmtree(old)
     return f"{name}: {ckpt.name}"
 
 

@@ -245,6 +245,20 @@ def test_leg_granularity_weights_each_leg_separately(proposed_case):
     assert list(w) == list(stack_layout(_cfg("proposed", granularity="leg")).weight_names)
 
 
+
+def test_joint_granularity_weights_each_joint_separately(proposed_case):
+    n, (a_jp, a_ik, a_t), s, singles = proposed_case
+    stack = ControllerStack(_cfg("proposed", granularity="joint"), n, DT)
+    # joint i: joint_position where i is even, ik where odd; the torque path off on every joint
+    pos = np.where(np.arange(12) % 2 == 0, 10.0, -10.0)
+    logits = np.tile(np.concatenate([pos, np.full(12, -10.0)]), (n, 1))
+    stack.process(np.concatenate([a_jp, a_ik, a_t, logits], axis=1), RobotState.zeros(n))
+    tau = stack.torque(s)
+    tol = 3 * EPS * 110.0
+    np.testing.assert_allclose(tau[:, 0::2], singles["joint_position"][:, 0::2], atol=tol)
+    np.testing.assert_allclose(tau[:, 1::2], singles["ik"][:, 1::2], atol=tol)
+    assert np.abs(singles["joint_position"] - singles["ik"]).max() > 100 * tol  # the two really differ
+
 def test_no_torque_ablation_zeroes_the_torque_path_and_gives_pd_full_weight(proposed_case):
     n, (a_jp, a_ik, a_t), s, singles = proposed_case
     stack = ControllerStack(_cfg("proposed"), n, DT, ablation="no_torque")

@@ -34,16 +34,32 @@ def test_the_groups_are_each_members_actions_and_its_groups_logits():
     assert g == {"position": list(range(0, 24)) + [36], "torque": list(range(24, 36)) + [37]}
 
 
-def test_each_heads_outputs_land_on_its_own_action_slots():
+def test_each_heads_outputs_land_on_its_own_action_slots_in_order():
+    # random weights: output j of a group's head must land on that group's j-th action index
     model, layout = _model()
+    torch.manual_seed(0)
     with torch.no_grad():
         for p in model.mlp.parameters():
-            p.zero_()
-        torch.nn.init.constant_(model.mlp.heads[0][-1].bias, 1.0)   # position (groups sorted by name)
-        torch.nn.init.constant_(model.mlp.heads[1][-1].bias, -2.0)  # torque
-    out = model(TensorDict({"policy": torch.randn(3, OBS_DIM)}, batch_size=[3]))
-    g = heads.action_groups(layout)
-    assert torch.all(out[:, g["position"]] == 1.0) and torch.all(out[:, g["torque"]] == -2.0)
+            p.normal_()
+        z = torch.randn(3, OBS_DIM)
+        out, t = model.mlp(z), model.mlp.trunk(z)
+        g = heads.action_groups(layout)
+        for head, kind in zip(model.mlp.heads, sorted(g)):  # heads are built in sorted group order
+            assert torch.equal(out[:, g[kind]], head(t))
+
+
+def test_a_head_without_hidden_layers_is_one_linear_map():
+    model, layout = _model(head_dims={"position": [], "torque": [64]})
+    assert isinstance(model.mlp.heads[0], torch.nn.Linear) and model.mlp.heads[0].out_features == 25
+    out = model(TensorDict({"policy": torch.randn(2, OBS_DIM)}, batch_size=[2]))
+    assert out.shape == (2, layout.action_dim)
+
+
+def test_a_controller_whose_torque_group_is_pd_alone_gets_a_position_head_only():
+    # position_only: joint targets and IK blended by a logit; PD alone turns them into torque
+    model, layout = _model(controller="position_only")
+    assert heads.action_groups(layout) == {"position": list(range(layout.action_dim))}
+    assert len(model.mlp.heads) == 1
 
 
 def test_the_torque_head_is_one_layer_deeper_than_the_position_head():
@@ -68,3 +84,25 @@ def test_both_exports_compute_what_the_model_computes(tmp_path):
 def test_a_head_missing_for_a_group_is_one_config_error():
     with pytest.raises(ConfigError, match="train.actor.head_dims: no head for torque"):
         _model(head_dims={"position": [64]})
+
+
+def test_a_heads_policy_pt_exports_to_onnx_and_loads_for_a_rollout(tmp_path):
+    # experiments.export_onnx and experiments.rollout read a heads run as the trainer wrote it:
+    # policy.pt (TorchScript) beside config.yaml whose train.actor names GroupHeadsModel
+    from experiments.export_onnx import export_run
+
+    from a1_softmix.policy import load_policy
+
+    cfg = make_cfg("+task=dash", "+actor=group_heads")
+    model, layout = _model()
+    model.eval()
+    torch.jit.script(model.as_jit()).save(str(tmp_path / "policy.pt"))
+    OmegaConf.save(cfg, tmp_path / "config.yaml")
+    assert export_run(tmp_path) < onnx_policy.ATOL
+    x = np.random.default_rng(0).standard_normal((4, OBS_DIM)).astype(np.float32)
+    with torch.no_grad():
+        want = model.as_jit()(torch.from_numpy(x)).numpy()
+    for f in ("policy.pt", "policy.onnx"):
+        actor_cfg = heads.actor_config(OmegaConf.to_container(cfg.train.actor, resolve=True), layout)
+        np.testing.assert_allclose(load_policy(tmp_path / f, OBS_DIM, layout.action_dim, actor_cfg)(x), want,
+                                   atol=1e-5)

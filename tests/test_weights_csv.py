@@ -32,6 +32,15 @@ def test_resume_drops_rows_of_the_interrupted_iteration(tmp_path):
                             ["250", "0.100000"], ["300", "0.100000"]]
 
 
+def test_resume_drops_a_last_row_cut_short_and_leaves_no_scratch_file(tmp_path):
+    # the interrupted process died mid-row: "2" of "250,0.500000" is all that reached the disk
+    p = tmp_path / "weights.csv"
+    p.write_text("env_step,torque\n50,0.500000\n100,0.500000\n2")
+    WeightsCSV(p, ["torque"], every=50, start_step=240)
+    assert _rows(p) == [["env_step", "torque"], ["50", "0.500000"], ["100", "0.500000"]]
+    assert sorted(f.name for f in tmp_path.iterdir()) == ["weights.csv"]
+
+
 def test_a_controller_without_weights_writes_no_file(tmp_path):
     p = tmp_path / "weights.csv"
     rec = WeightsCSV(p, [], every=1)

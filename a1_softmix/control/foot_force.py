@@ -23,9 +23,12 @@ class FootForceController(Controller):
     y left, z up) [N] -> torque (n, 12) [N·m], recomputed at every substep from the joint
     angles there (the Jacobian moves with the leg).
 
-    f_x = a_x · scale_x and f_y = a_y · scale_y; f_z = (a_z + 1) / 2 · scale_z, so the ground
-    only pushes (0 at a_z = -1, scale_z at a_z = 1). Defaults: the MPC's bounds on a stance
-    foot (conf: controller.members.mpc, fz_max 200 N, friction pyramid μ 0.6): 120, 120, 200 N.
+    f_x = a_x · scale_x and f_y = a_y · scale_y. f_z is piecewise linear in a_z, so the ground
+    only pushes: 0 at a_z = -1, ``support`` at a_z = 0, scale_z at a_z = 1. The zero action is
+    neutral, as the other members' are (the standing pose, no torque): each foot carries a quarter
+    of the robot's weight (support None: mass() · GRAVITY / 4 from the URDF, 30.6 N). Scale
+    defaults: the MPC's bounds on a stance foot (conf: controller.members.mpc, fz_max 200 N,
+    friction pyramid μ 0.6): 120, 120, 200 N.
     """
 
     kind = "torque"
@@ -33,18 +36,25 @@ class FootForceController(Controller):
     @dataclass
     class Params:
         scale: list = field(default_factory=lambda: [120.0, 120.0, 200.0])  # [N] x, y, z (trunk axes)
+        support: float | None = None  # [N] f_z of the zero action; None: a quarter of the weight
 
     def __init__(self, num_envs, params, dt):
         super().__init__(num_envs, params, dt)
         self.scale = config_vector("controller.members.foot_force.scale", params.scale, 3)
         if np.any(self.scale <= 0):
             raise ConfigError(f"controller.members.foot_force.scale={self.scale.tolist()}: must be > 0 [N]")
+        self.support = robot.mass() * robot.GRAVITY / robot.NUM_LEGS if params.support is None else params.support
+        if not 0.0 < self.support < self.scale[2]:
+            raise ConfigError(f"controller.members.foot_force.support={self.support}: must lie in (0, scale z ="
+                              f" {self.scale[2]:g}) [N]")
         self.force = np.zeros((num_envs, robot.NUM_LEGS, 3))
 
     def forces(self, action: np.ndarray) -> np.ndarray:
         """(n, 12) actions -> (n, 4, 3) ground reaction forces on the toes [N], trunk axes."""
         a = action.reshape(-1, robot.NUM_LEGS, 3)
-        return np.concatenate([a[..., :2] * self.scale[:2], (a[..., 2:] + 1.0) * 0.5 * self.scale[2]], axis=-1)
+        az = a[..., 2:]
+        fz = np.where(az <= 0.0, (az + 1.0) * self.support, self.support + az * (self.scale[2] - self.support))
+        return np.concatenate([a[..., :2] * self.scale[:2], fz], axis=-1)
 
     def process(self, action, state):
         self.force = self.forces(action)

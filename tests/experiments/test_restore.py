@@ -48,6 +48,16 @@ def test_a_run_that_is_training_is_left_alone(tmp_path):
     assert sorted(p.name for p in d.iterdir()) == ["model_300.pt"]
 
 
+
+def test_a_training_before_its_first_checkpoint_is_left_alone_too(tmp_path):
+    results, runs = tmp_path / "results", tmp_path / "runs" / "paper"
+    _collected(results, "dash_flat_hybrid")
+    d = runs / "dash_flat_hybrid" / "seed1"
+    d.mkdir(parents=True)
+    (d / "training.csv").write_text("iteration\n0\n")  # started, model_50.pt not yet written
+    assert restore(results, runs) == [f"kept {d}: it is training"]
+    assert sorted(p.name for p in d.iterdir()) == ["training.csv"]
+
 def test_a_stash_comes_back_unless_the_run_is_as_far_or_finished(tmp_path):
     results, runs = tmp_path / "results", tmp_path / "runs" / "paper"
     _stash(results, "velocity_uneven_proposed", 1200)

@@ -105,3 +105,32 @@ def test_a_negative_interval_is_refused_naming_the_option(tmp_path):
     (tmp_path / "runs").mkdir()
     with pytest.raises(SystemExit, match=r"--every-min=-1: must be >= 0"):
         main(["--runs", str(tmp_path / "runs"), "--every-min", "-1"])
+
+
+def test_a_run_started_again_from_scratch_never_replaces_a_further_stash(tmp_path):
+    # a fresh clone where the stash was not restored: the new run's early checkpoint is newer on
+    # disk than the checked-out stash, but far behind it in training
+    runs, out = tmp_path / "runs", tmp_path / "in_progress"
+    run = _run(runs, "dash_flat_proposed", [1545])
+    _age(run / "model_1545.pt", 61 + 2 * EVERY_S)
+    stash(runs, out)
+    (run / "model_1545.pt").unlink()
+    (run / "model_50.pt").write_bytes(b"ckpt50")
+    _age(run / "model_50.pt", 60)
+    lines = stash(runs, out, every_s=0)
+    assert len(lines) == 1 and "model_1545.pt kept: the run's model_50.pt is behind it" in lines[0]
+    dst = out / "dash_flat_proposed" / "seed1"
+    assert sorted(p.name for p in dst.glob("*.pt")) == ["model_1545.pt"]
+    assert (dst / "model_1545.pt").read_bytes() == b"ckpt1545"
+
+
+def test_a_replaced_stash_leaves_no_scratch_folder_beside_it(tmp_path):
+    runs, out = tmp_path / "runs", tmp_path / "in_progress"
+    run = _run(runs, "dash_flat_hybrid", [100])
+    stash(runs, out, every_s=0)
+    (run / "model_200.pt").write_bytes(b"ckpt200")
+    _age(run / "model_200.pt", 30)
+    stash(runs, out, every_s=0)
+    assert sorted(p.name for p in (out / "dash_flat_hybrid").iterdir()) == ["seed1"]
+    assert sorted(p.name for p in (out / "dash_flat_hybrid" / "seed1").iterdir()) == [
+        "RESUME.md", "config.yaml", "model_200.pt", "training.csv"]
