@@ -7,6 +7,8 @@ import subprocess
 import sys
 from pathlib import Path
 
+from hydra.errors import CompactHydraException
+
 from a1_softmix.config import CONF_DIR, group_options
 from a1_softmix.errors import ConfigError, RunError
 from a1_softmix.overrides import override_dict, override_key
@@ -119,7 +121,8 @@ def compose_checked(config_name: str, argv: list[str]):
 
 def entry(main, config_name: str = "config"):
     """Wrap a Hydra main: check argv and compose it first (nothing is written before that);
-    turn ConfigError into one line and exit 2."""
+    turn ConfigError into one line and exit 2. A multirun's launcher passes an interrupt on to
+    its jobs and waits for them (interrupts.ForwardToChildren), then exits 130."""
 
     @functools.wraps(main)
     def wrapper():
@@ -130,9 +133,43 @@ def entry(main, config_name: str = "config"):
                 compose_checked(config_name, argv)
         except ConfigError as e:
             die(str(e))
-        main()
+        if not any(a in ("-m", "--multirun") for a in argv):
+            main()
+            return
+        from a1_softmix.interrupts import ForwardToChildren
+
+        forward = ForwardToChildren().install()
+        try:
+            main()
+        except SystemExit:
+            if not forward.fired:
+                raise
+        if forward.fired:
+            sys.exit(130)
 
     return wrapper
+
+
+def in_multirun_job() -> bool:
+    """Whether this process runs one job of a Hydra multirun (a launcher's worker)."""
+    from hydra.core.hydra_config import HydraConfig
+    from hydra.types import RunMode
+
+    return HydraConfig.initialized() and HydraConfig.get().mode == RunMode.MULTIRUN
+
+
+class JobFailed(CompactHydraException):
+    """One multirun job's one-line error. Hydra's job runner records it (an Exception, not a
+    sys.exit, which would make joblib kill the sibling jobs mid-save), the siblings finish,
+    and Hydra prints the line and exits 1 once they have."""
+
+
+def fail(msg: str, code: int) -> None:
+    """End a task function with one line: exit ``code``, or in a multirun job raise JobFailed."""
+    if in_multirun_job():
+        print(f"error: {msg}", file=sys.stderr, flush=True)
+        raise JobFailed(f"error: {msg}")
+    die(msg, code)
 
 
 def one_line_errors(fn):
@@ -143,9 +180,9 @@ def one_line_errors(fn):
         try:
             return fn(*args, **kwargs)
         except ConfigError as e:  # the command is not allowed: nothing ran
-            die(str(e))
+            fail(str(e), 2)
         except RunError as e:  # the run failed: the message says what was kept
-            die(str(e), 1)
+            fail(str(e), 1)
 
     return wrapper
 

@@ -1,4 +1,6 @@
-"""The training's SIGINT/SIGTERM handler: one interrupt, then quiet while it saves."""
+"""The training's SIGINT/SIGTERM handler: one interrupt, then quiet while it saves; and the
+handler of a process whose children do the work (a Hydra multirun's launcher): pass the
+interrupt on to them once and wait for them, so each saves before it exits."""
 
 from __future__ import annotations
 
@@ -33,3 +35,31 @@ def ignore_at_exit() -> None:
     """
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, signal.SIG_IGN)
+
+
+class ForwardToChildren:
+    """SIGINT/SIGTERM handler of a parent that waits on children: the first signal goes on to
+    every descendant as SIGINT (what Ctrl-C sends the whole process group; a second one reaching a
+    training is ignored by ``interrupt_once``, the physics workers ignore SIGINT), later ones do
+    nothing, and no KeyboardInterrupt is raised, so the parent keeps waiting for the children
+    (joblib would kill them on one). ``fired``: whether a signal came."""
+
+    def __init__(self) -> None:
+        self.fired = False
+
+    def install(self) -> "ForwardToChildren":
+        signal.signal(signal.SIGINT, self)
+        signal.signal(signal.SIGTERM, self)
+        return self
+
+    def __call__(self, signum, frame) -> None:
+        if self.fired:
+            return
+        self.fired = True
+        import psutil
+
+        for child in psutil.Process().children(recursive=True):
+            try:
+                child.send_signal(signal.SIGINT)
+            except psutil.Error:  # gone already
+                pass

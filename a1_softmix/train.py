@@ -155,7 +155,8 @@ def main(cfg) -> dict | None:
 def train(cfg, run_dir: Path, ckpt: Path | None) -> dict:
     """Train (from ``ckpt`` or from scratch) to train.max_iterations; the summary.
 
-    An interrupt saves the last finished iteration and exits 130; a dead or hung worker saves
+    An interrupt saves the last finished iteration and exits 130 (in a multirun job: ends the
+    job, and the launcher exits 130 once its other jobs have saved too); a dead or hung worker saves
     it too and ends in one RunError line; a policy that goes non-finite ends in one line with
     nothing saved after the last good checkpoint.
     """
@@ -193,10 +194,13 @@ def train(cfg, run_dir: Path, ckpt: Path | None) -> dict:
             path = runner.save_last_done(run_dir)  # further signals are ignored from here on (interrupt_once)
             runner.close_log()
             if path is None:
-                print(f"\ninterrupted before an iteration finished: nothing new to save; "
-                      f"rerun the same command to resume{f' from {ckpt}' if ckpt else ''}")
+                msg = (f"interrupted before an iteration finished: nothing new to save; "
+                       f"rerun the same command to resume{f' from {ckpt}' if ckpt else ''}")
             else:
-                print(f"\ninterrupted: saved {path}; rerun the same command to resume")
+                msg = f"interrupted: saved {path}; rerun the same command to resume"
+            print("\n" + msg, flush=True)
+            if cli.in_multirun_job():  # the sibling jobs save too; the launcher exits 130
+                raise cli.JobFailed(msg) from None
             raise SystemExit(130)
         except WorkerError as e:
             path = runner.save_last_done(run_dir)

@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import os
 import shutil
+import signal
 import subprocess
 import sys
 import time
@@ -271,6 +272,24 @@ def render_all(runs: Path, out: Path, seconds: float) -> None:
         subprocess.run(argv, cwd=ROOT, check=True)
 
 
+def run_stage(argv: list[str], cwd: Path, env: dict | None = None) -> int:
+    """Run one stage's command and return its exit status. An interrupt (Ctrl-C, SIGTERM) is
+    passed on to it and waited for (interrupts.ForwardToChildren), so a training saves its last
+    iteration before it exits; then 130. (subprocess.run would kill it 0.25 s after Ctrl-C.)"""
+    from a1_softmix.interrupts import ForwardToChildren
+
+    forward = ForwardToChildren()
+    old = {s: signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM)}
+    p = subprocess.Popen(argv, cwd=cwd, env=env)
+    forward.install()
+    try:
+        rc = p.wait()
+    finally:
+        for sig, handler in old.items():
+            signal.signal(sig, handler)
+    return 130 if forward.fired else rc
+
+
 def _fmt(seconds: float) -> str:
     m, s = divmod(int(seconds), 60)
     h, m = divmod(m, 60)
@@ -313,11 +332,15 @@ def main(argv: list[str]) -> int:
         elif st.argv[0] == "gifs":
             render_all(Path(st.argv[1]), Path(st.argv[2]), float(st.argv[3]))
         else:
-            r = subprocess.run([sys.executable, *st.argv], cwd=cwd, env=env)
-            if r.returncode != 0:
-                print(f"[reproduce] stage failed (exit {r.returncode}): {' '.join(st.argv)}; "
+            rc = run_stage([sys.executable, *st.argv], cwd, env)
+            if rc == 130:
+                print(f"[reproduce] interrupted in stage {i}/{len(plan)} ({st.name}): its trainings saved their last"
+                      " iteration; run the same command again to go on", file=sys.stderr)
+                return rc
+            if rc != 0:
+                print(f"[reproduce] stage failed (exit {rc}): {' '.join(st.argv)}; "
                       "fix it and run again: finished work is kept", file=sys.stderr)
-                return r.returncode
+                return rc
         done_cost += st.cost
     print(f"[reproduce] done in {_fmt(time.time() - t0)}: {out}"
           + ("" if scale == "paper" else " (a pipeline check: no verdicts)"))

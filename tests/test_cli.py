@@ -350,6 +350,50 @@ def test_ctrl_c_saves_a_whole_checkpoint_despite_a_second_signal_and_leaves_no_w
     assert [c.pid for c in children if c.is_running() and c.status() != psutil.STATUS_ZOMBIE] == []
 
 
+
+@pytest.mark.parametrize("to", ["launcher", "group"])
+def test_ctrl_c_on_a_sweep_of_two_trainings_side_by_side_saves_both_and_exits_130(tmp_path, to):
+    """`make reproduce` trains two at a time through Hydra's joblib launcher: an interrupt must
+    reach both jobs and the launcher must wait while each saves (joblib kills its workers on a
+    KeyboardInterrupt or a job's sys.exit)."""
+    import os
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    import psutil
+    import torch
+
+    from tests.conftest import ROOT
+
+    env = dict(os.environ, PYTHONPATH=str(ROOT), OMP_NUM_THREADS="1")
+    p = subprocess.Popen([sys.executable, "-m", "a1_softmix.train", "-m", "hydra/launcher=joblib",
+                          "hydra.launcher.n_jobs=2", "+task=velocity", "controller=joint_pd,hybrid", *SMOKE,
+                          "train.max_iterations=500", "train.save_interval=1000", "train.torch_threads=1"],
+                         cwd=tmp_path, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                         start_new_session=True)
+    runs = [_run_dir(tmp_path, f"velocity_flat_{c}") for c in ("joint_pd", "hybrid")]
+    deadline = time.time() + 300
+    while not all((r / "model_0.pt").exists() for r in runs) and time.time() < deadline and p.poll() is None:
+        time.sleep(0.5)
+    assert p.poll() is None, p.communicate()[1][-2000:]
+    children = psutil.Process(p.pid).children(recursive=True)
+    time.sleep(3)  # a few iterations past model_0.pt
+    if to == "launcher":  # the launcher alone (kill -INT): it passes the interrupt on to its jobs
+        os.kill(p.pid, signal.SIGINT)
+    else:  # Ctrl-C: every process of the group, then the launcher's copy reaches the jobs again
+        os.killpg(p.pid, signal.SIGINT)
+    out, err = p.communicate(timeout=120)
+    assert p.returncode == 130, err[-2000:]
+    assert out.count("interrupted: saved") == 2, out[-2000:]
+    for r in runs:
+        saved = max(r.glob("model_*.pt"), key=lambda f: int(f.stem.split("_")[1]))
+        assert int(saved.stem.split("_")[1]) > 0
+        assert torch.load(saved, weights_only=True)["iter"] == int(saved.stem.split("_")[1])
+    time.sleep(0.5)
+    assert [c.pid for c in children if c.is_running() and c.status() != psutil.STATUS_ZOMBIE] == []
+
 def test_training_csv_rebuilt_from_tensorboard_matches_the_one_the_trainer_wrote(trained, tmp_path):
     """Runs started before the trainer wrote training.csv get it from their event files."""
     import shutil

@@ -74,3 +74,32 @@ def test_the_smoke_check_trains_evaluates_and_reports_under_scratch_smoke_apart_
     # at smoke scale a stage costs its measured seconds: none at nothing, a few minutes in all
     # (the tables' stages, every other setting of plan.SETTINGS and the open questions)
     assert min(st.cost for st in plan) >= 1 and 2 * 60 < sum(st.cost for st in plan) < 30 * 60  # seconds
+
+
+def test_an_interrupted_stage_is_waited_for_while_it_saves_then_the_pipeline_exits_130(tmp_path):
+    """run_stage passes a SIGINT on to the stage's process and waits for it; subprocess.run would
+    kill it 0.25 s later, before a training's checkpoint is written."""
+    import os
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    from tests.conftest import ROOT
+
+    saved = tmp_path / "saved"
+    stage = ("import signal, sys, time, pathlib\n"
+             "def save(*_):\n"
+             f"    time.sleep(1.5); pathlib.Path({str(saved)!r}).write_text('checkpoint'); sys.exit(130)\n"
+             "signal.signal(signal.SIGINT, save)\n"
+             f"pathlib.Path({str(tmp_path / 'started')!r}).write_text('')\n"
+             "time.sleep(60)\n")
+    pipeline = (f"import sys; from pathlib import Path; from experiments.reproduce import run_stage\n"
+                f"sys.exit(run_stage([sys.executable, '-c', {stage!r}], Path({str(tmp_path)!r})))\n")
+    p = subprocess.Popen([sys.executable, "-c", pipeline], cwd=ROOT, env=dict(os.environ, PYTHONPATH=str(ROOT)))
+    deadline = time.time() + 30
+    while not (tmp_path / "started").exists() and time.time() < deadline:
+        time.sleep(0.05)
+    os.kill(p.pid, signal.SIGINT)  # the pipeline alone, as `kill -INT` sends it
+    assert p.wait(timeout=30) == 130
+    assert saved.read_text() == "checkpoint"
