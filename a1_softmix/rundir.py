@@ -67,3 +67,48 @@ def given_overrides() -> dict[str, str]:
     from hydra.core.hydra_config import HydraConfig
 
     return override_dict(HydraConfig.get().overrides.task)
+
+
+# What a run's learning depends on: every key of these sections of its config, except those
+# that only set how fast or how often it runs and logs (``NOT_LEARNING``), which a resume may change.
+LEARNING_SECTIONS = ("seed", "task", "terrain", "controller", "actuator", "env", "train")
+NOT_LEARNING = ("env.num_workers", "env.worker_timeout_s", "train.torch_threads", "train.max_iterations",
+                "train.save_interval", "train.export", "train.weights_every_steps")
+
+
+def _flat(node, prefix: str = "") -> dict:
+    out = {}
+    for k, v in node.items():
+        key = f"{prefix}{k}"
+        out.update(_flat(v, key + ".") if isinstance(v, dict) else {key: v})
+    return out
+
+
+def saved_config(run_dir: Path):
+    """The config a run directory records (``.hydra/config.yaml``, or the ``config.yaml`` a stash
+    or results/ puts back), or None."""
+    for p in (Path(run_dir) / ".hydra" / "config.yaml", Path(run_dir) / "config.yaml"):
+        if p.is_file():
+            return OmegaConf.load(p)
+    return None
+
+
+def learning_change(saved, now) -> tuple[str, object, object] | None:
+    """(key, saved value, value now) of the first learning key both configs have with different
+    values, or None. Keys only one has (added to the code since, or dropped) are not compared."""
+    def flat(cfg) -> dict:
+        out = {}
+        for sec in LEARNING_SECTIONS:  # section by section: an old config's run_name may not resolve now
+            if sec not in cfg:
+                continue
+            node = OmegaConf.select(cfg, sec)
+            out.update(_flat(OmegaConf.to_container(node, resolve=True), sec + ".")
+                       if OmegaConf.is_config(node) else {sec: node})
+        return {k: v for k, v in out.items() if not any(k == n or k.startswith(n + ".") for n in NOT_LEARNING)}
+
+    was, is_ = flat(saved), flat(now)
+    for key, value in is_.items():
+        if key in was and was[key] != value:
+            return key, was[key], value
+    return None
+

@@ -110,6 +110,13 @@ def checkpoint_to_resume(cfg, run_dir: Path) -> Path | None:
     if ckpt is not None:
         check_setup(saved.get("infos"), training_setup(cfg), ckpt,
                     "resume it with that, or start over with resume=false")
+        # beyond the physics: any key the learning depends on (rewards, gains, PPO, terrain, ...)
+        old = rundir.saved_config(run_dir) if ckpt.parent.resolve() == run_dir.resolve() else None
+        bad = rundir.learning_change(old, cfg) if old is not None else None
+        if bad is not None:
+            key, was, now = bad
+            raise ConfigError(f"{key}={now}: {run_dir} was trained with {key}={was} (its config.yaml); "
+                              f"resume it with that, or start over with resume=false")
     return ckpt
 
 

@@ -156,6 +156,43 @@ def test_a_resume_redoes_the_iteration_after_its_checkpoint_and_drops_that_itera
     assert steps == list(range(4, 2 * per_it + 1, 4)), steps
 
 
+
+def test_a_resume_under_another_reward_is_refused_in_one_line_naming_the_key(trained, tmp_path):
+    import shutil
+
+    cwd = tmp_path / "copy"
+    shutil.copytree(trained, cwd)
+    d = _run_dir(cwd)
+    for f in [d / "summary.json", d / "policy.pt"]:
+        f.unlink(missing_ok=True)
+    before = sorted(p.name for p in d.iterdir())
+    r = run_module("a1_softmix.train", "+task=velocity", *SMOKE, "train.max_iterations=3",
+                   "task.rewards.torque_sq.weight=-1e-4", cwd=cwd)
+    assert r.returncode == 2
+    lines = r.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("error: task.rewards.torque_sq.weight=-0.0001: ") and \
+        "was trained with task.rewards.torque_sq.weight=-2.5e-05" in lines[0], r.stderr
+    assert sorted(p.name for p in d.iterdir()) == before  # nothing written
+
+
+def test_what_a_resume_may_change_is_only_how_fast_and_how_often_it_runs():
+    from omegaconf import OmegaConf
+
+    from a1_softmix.config import compose_config
+    from a1_softmix.rundir import learning_change
+
+    base = compose_config(["+task=velocity", "scale=smoke"], "config")
+    faster = compose_config(["+task=velocity", "scale=smoke", "env.num_workers=2", "train.torch_threads=1",
+                             "train.max_iterations=4000", "train.save_interval=10"], "config")
+    assert learning_change(base, faster) is None
+    assert learning_change(base, compose_config(["+task=velocity", "scale=smoke", "controller.pd.kp=40"], "config")) \
+        == ("controller.pd.kp", 55.0, 40.0)
+    assert learning_change(base, compose_config(["+task=velocity", "scale=smoke", "terrain=uneven"], "config"))[0] \
+        .startswith("terrain.")
+    older = OmegaConf.create(OmegaConf.to_container(base))
+    del older.terrain["friction"]  # a key added to the code since: not compared
+    assert learning_change(older, base) is None
+
 def test_evaluate_writes_the_protocol_metrics(trained):
     r = run_module("a1_softmix.evaluate", "+task=velocity", *SMOKE, "train.max_iterations=3", cwd=trained)
     assert r.returncode == 0, r.stderr[-2000:]
