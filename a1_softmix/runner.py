@@ -37,6 +37,9 @@ class Runner(OnPolicyRunner):
         self.progress.after_iteration = self._keep_last_done
         self.loadavg_at_start, self.wall_s_before = [round(x, 2) for x in os.getloadavg()], 0.0  # 1, 5, 15 min
         self.commits: list[str] = []  # the code commit of every session of this run, oldest first
+        # the first iteration of every session (each restarts the robots' random streams from the
+        # seed, so a run is replayed only from where its sessions began); kept since 2026-12-25
+        self.session_starts: list[int] = []
         self.recipe: str | None = train_cfg.get("recipe")  # conf/train/<recipe>.yaml, kept in infos
         self.setup: dict | None = train_cfg.get("setup")  # recipe and physics (physics_setup.training_setup)
         self._t0 = time.time()
@@ -102,6 +105,7 @@ class Runner(OnPolicyRunner):
         saved = dict(state)
         saved["iter"] = it
         saved["infos"] = {**(infos or {}), "wall_s_total": self.wall_s_total, "commits": self.commits,
+                          "session_starts": self.session_starts,
                           "recipe": getattr(self, "recipe", None), "setup": getattr(self, "setup", None),
                           "episode_stats": episodes}
         checkpoints.write(path, saved)
@@ -116,6 +120,7 @@ class Runner(OnPolicyRunner):
         infos = loaded.get("infos") or {}
         self.wall_s_before = float(infos.get("wall_s_total", 0.0))
         self.commits = list(infos.get("commits", [])) + self.commits
+        self.session_starts = [int(i) for i in infos.get("session_starts", [])] + self.session_starts
         episodes = infos.get("episode_stats") or {}  # absent in checkpoints written before it was kept
         self.logger.rewbuffer.extend(episodes.get("rewards", []))
         self.logger.lenbuffer.extend(episodes.get("lengths", []))

@@ -190,6 +190,8 @@ def train(cfg, run_dir: Path, ckpt: Path | None) -> dict:
             else:
                 runner.current_learning_iteration += 1  # model_<it>.pt holds iteration it's update
                 print(f"resumed from {ckpt} at iteration {runner.current_learning_iteration}")
+        if not finished:
+            runner.session_starts.append(runner.current_learning_iteration)
         env.step_count = runner.current_learning_iteration * cfg.train.num_steps_per_env
         try:
             if not finished:  # the writers drop the rows past the checkpoint; a finished run keeps all
@@ -292,6 +294,7 @@ def summarize(cfg, run_dir: Path, runner, wall_s: float) -> dict:
         "setup": training_setup(cfg),
         "commit": runner.commits[-1],  # the code of the session that finished the run
         "commits_all_sessions": runner.commits,
+        "session_start_iterations": runner.session_starts,  # those recorded (since 2026-12-25)
         "num_envs": cfg.env.num_envs,
         "iterations": runner.current_learning_iteration + 1,
         "wall_s_this_session": round(wall_s, 1),

@@ -131,6 +131,7 @@ def test_longer_run_resumes_from_the_last_checkpoint(trained):
     assert (_run_dir(trained) / "model_2.pt").exists()
     summary = json.loads((_run_dir(trained) / "summary.json").read_text())
     assert len(summary["commits_all_sessions"]) == 2  # the first session's and this one's
+    assert summary["session_start_iterations"] == [0, 2]  # where each session's random streams began
     assert summary["wall_s_total"] > summary["wall_s_this_session"] > 0
 
 
