@@ -3,8 +3,8 @@ from the run files of plan.VARIANTS and their references (plan.REFERENCES, the s
 cells), each evaluated on the protocol in every engine of plan.OPEN_SETTING.
 
 Per question a table (return ± 95% interval over seeds, fall rate, real speed, fastest joint
-p99, the sanity flags, seeds; for the network size also the PPO iterations to 90% of the final
-return), the paper's sentence it answers, and one sentence of answer: each arm against its
+p99, the sanity flags, seeds; for the network size and the fourth controller also the PPO
+iterations to 90% of the final training reward), the paper's sentence it answers, and one sentence of answer: each arm against its
 reference by the claims' rule (a Welch t interval of the return difference in the training
 engine: better or worse where it excludes 0, else "unclear at <n> seeds").
 """
@@ -46,8 +46,10 @@ def _seeds(run: Path) -> list[int]:
 
 
 def iterations_to_90(training: pd.DataFrame | None) -> int | None:
-    """The first PPO iteration whose mean reward reaches 90% of the final one (the mean of the
-    last 100 iterations); None without a finished training.csv."""
+    """The first PPO iteration whose logged mean reward (training.csv: the stochastic policy's
+    episodes in training, not the protocol's return) reaches 90% of the final one (the mean of
+    the last 100 iterations); None without 100 rows, or where the final reward is not positive
+    (90% of it would lie above it)."""
     if training is None or "mean_reward" not in training or len(training) < 100:
         return None
     r = pd.to_numeric(training["mean_reward"], errors="coerce")
@@ -120,8 +122,13 @@ def answer(rows: list[dict]) -> str:
     return "; ".join(parts) + "." if parts else "nothing measured yet."
 
 
+# the questions about trainability ("harder to train"): their tables show how fast each arm learns
+LEARNING_SPEED = ("size", "fourth_controller")
+SPEED_HEADER = "PPO iterations to 90% of the final training reward (seed mean)"
+
+
 def question_markdown(question: str, rows: list[dict]) -> str:
-    size = question == "size"
+    size = question in LEARNING_SPEED
     body = []
     for r in rows:
         iv = t_interval(r["returns"])
@@ -132,7 +139,7 @@ def question_markdown(question: str, rows: list[dict]) -> str:
                      *([fmt(r["iterations_to_90"], 0)] if size else [])])
     return md_table(["arm", "cell", "evaluated in", "return", "fall rate", "real speed [m/s]",
                      "fastest joint p99 [rad/s]", "sanity bounds broken", "seeds",
-                     *(["iterations to 90% of final return"] if size else [])], body)
+                     *([SPEED_HEADER] if size else [])], body)
 
 
 GRANULARITY_FIGURE = "fig_weights_per_leg.png"

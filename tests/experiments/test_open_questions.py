@@ -90,4 +90,4 @@ def test_the_page_names_every_question_and_its_sentence(tmp_path):
     text = Q.write_open_questions(tmp_path, tmp_path, "python -m experiments.report")
     for q, sentence in plan.QUESTIONS.items():
         assert f"## {Q.TITLES[q]}" in text and sentence in text
-    assert text.count("**Answer.**") == 4 and "iterations to 90% of final return" in text
+    assert text.count("**Answer.**") == 4 and "PPO iterations to 90% of the final training reward" in text
