@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import functools
+import os
 import subprocess
 import sys
 from pathlib import Path
@@ -138,10 +139,11 @@ def entry(main, config_name: str = "config"):
             return
         from a1_softmix.interrupts import ForwardToChildren
 
+        os.environ[LAUNCHER_PID] = str(os.getpid())  # its jobs tell by it whether they run beside it
         forward = ForwardToChildren().install()
         try:
             main()
-        except SystemExit:
+        except (SystemExit, KeyboardInterrupt):  # a job's interrupt, after it was passed on
             if not forward.fired:
                 raise
         if forward.fired:
@@ -150,12 +152,18 @@ def entry(main, config_name: str = "config"):
     return wrapper
 
 
-def in_multirun_job() -> bool:
-    """Whether this process runs one job of a Hydra multirun (a launcher's worker)."""
+LAUNCHER_PID = "A1_SOFTMIX_LAUNCHER_PID"  # set by a multirun's launcher process (entry)
+
+
+def in_parallel_job() -> bool:
+    """Whether this process runs one job of a Hydra multirun beside others, in a process of its
+    own (joblib's workers, submitit's jobs). Hydra's basic launcher runs its jobs one after the
+    other in its own process: there a job's exit ends the sweep, as it should."""
     from hydra.core.hydra_config import HydraConfig
     from hydra.types import RunMode
 
-    return HydraConfig.initialized() and HydraConfig.get().mode == RunMode.MULTIRUN
+    multirun = HydraConfig.initialized() and HydraConfig.get().mode == RunMode.MULTIRUN
+    return multirun and os.environ.get(LAUNCHER_PID) != str(os.getpid())
 
 
 class JobFailed(CompactHydraException):
@@ -166,7 +174,7 @@ class JobFailed(CompactHydraException):
 
 def fail(msg: str, code: int) -> None:
     """End a task function with one line: exit ``code``, or in a multirun job raise JobFailed."""
-    if in_multirun_job():
+    if in_parallel_job():
         print(f"error: {msg}", file=sys.stderr, flush=True)
         raise JobFailed(f"error: {msg}")
     die(msg, code)

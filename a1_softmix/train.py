@@ -208,7 +208,7 @@ def train(cfg, run_dir: Path, ckpt: Path | None) -> dict:
             else:
                 msg = f"interrupted: saved {path}; rerun the same command to resume"
             print("\n" + msg, flush=True)
-            if cli.in_multirun_job():  # the sibling jobs save too; the launcher exits 130
+            if cli.in_parallel_job():  # the sibling jobs save too; the launcher exits 130
                 raise cli.JobFailed(msg) from None
             raise SystemExit(130)
         except WorkerError as e:

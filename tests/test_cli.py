@@ -432,6 +432,33 @@ def test_ctrl_c_on_a_sweep_of_two_trainings_side_by_side_saves_both_and_exits_13
     time.sleep(0.5)
     assert [c.pid for c in children if c.is_running() and c.status() != psutil.STATUS_ZOMBIE] == []
 
+
+def test_ctrl_c_on_a_sweep_run_one_after_the_other_saves_and_ends_the_sweep(tmp_path):
+    """Hydra's basic launcher runs its jobs in its own process: an interrupt saves the running
+    training and ends the sweep there (the next job does not start)."""
+    import os
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    from tests.conftest import ROOT
+
+    env = dict(os.environ, PYTHONPATH=str(ROOT), OMP_NUM_THREADS="1")
+    p = subprocess.Popen([sys.executable, "-m", "a1_softmix.train", "-m", "+task=velocity",
+                          "controller=joint_pd,hybrid", *SMOKE, "train.max_iterations=500", "train.save_interval=1000"],
+                         cwd=tmp_path, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                         start_new_session=True)
+    first, second = (_run_dir(tmp_path, f"velocity_flat_{c}") for c in ("joint_pd", "hybrid"))
+    deadline = time.time() + 240
+    while not (first / "model_0.pt").exists() and time.time() < deadline and p.poll() is None:
+        time.sleep(0.5)
+    time.sleep(2)
+    os.killpg(p.pid, signal.SIGINT)
+    out, err = p.communicate(timeout=60)
+    assert p.returncode == 130, err[-2000:]
+    assert out.count("interrupted: saved") == 1 and not second.exists(), out[-2000:]
+
 def test_training_csv_rebuilt_from_tensorboard_matches_the_one_the_trainer_wrote(trained, tmp_path):
     """Runs started before the trainer wrote training.csv get it from their event files."""
     import shutil
