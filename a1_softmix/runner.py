@@ -105,7 +105,7 @@ class Runner(OnPolicyRunner):
         saved = dict(state)
         saved["iter"] = it
         saved["infos"] = {**(infos or {}), "wall_s_total": self.wall_s_total, "commits": self.commits,
-                          "session_starts": self.session_starts,
+                          "session_starts": getattr(self, "session_starts", []),
                           "recipe": getattr(self, "recipe", None), "setup": getattr(self, "setup", None),
                           "episode_stats": episodes}
         checkpoints.write(path, saved)
@@ -120,7 +120,7 @@ class Runner(OnPolicyRunner):
         infos = loaded.get("infos") or {}
         self.wall_s_before = float(infos.get("wall_s_total", 0.0))
         self.commits = list(infos.get("commits", [])) + self.commits
-        self.session_starts = [int(i) for i in infos.get("session_starts", [])] + self.session_starts
+        self.session_starts = [int(i) for i in infos.get("session_starts", [])] + getattr(self, "session_starts", [])
         episodes = infos.get("episode_stats") or {}  # absent in checkpoints written before it was kept
         self.logger.rewbuffer.extend(episodes.get("rewards", []))
         self.logger.lenbuffer.extend(episodes.get("lengths", []))
