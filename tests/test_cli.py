@@ -389,7 +389,7 @@ def test_ctrl_c_saves_a_whole_checkpoint_despite_a_second_signal_and_leaves_no_w
 
 
 
-@pytest.mark.parametrize("to", ["launcher", "group"])
+@pytest.mark.parametrize("to", ["launcher", pytest.param("group", marks=pytest.mark.slow)])  # the group: make test-slow
 def test_ctrl_c_on_a_sweep_of_two_trainings_side_by_side_saves_both_and_exits_130(tmp_path, to):
     """`make reproduce` trains two at a time through Hydra's joblib launcher: an interrupt must
     reach both jobs and the launcher must wait while each saves (joblib kills its workers on a
