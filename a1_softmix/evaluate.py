@@ -136,12 +136,8 @@ def output_dir(cfg, ckpt: Path | None, saved, trained: dict | None) -> Path:
 
 
 def saved_config(ckpt: Path):
-    """The training config saved beside a checkpoint (config.yaml once collected, .hydra/config.yaml
-    in runs/), or None for a bare policy file."""
-    for cand in (ckpt.parent / "config.yaml", ckpt.parent / ".hydra" / "config.yaml"):
-        if cand.is_file():
-            return OmegaConf.load(cand)
-    return None
+    """The training config saved beside a checkpoint (rundir.saved_config), or None."""
+    return rundir.saved_config(ckpt.parent)
 
 
 def overrides_from_checkpoint(argv: list[str]) -> list[str]:

@@ -85,9 +85,9 @@ def _flat(node, prefix: str = "") -> dict:
 
 
 def saved_config(run_dir: Path):
-    """The config a run directory records (``.hydra/config.yaml``, or the ``config.yaml`` a stash
-    or results/ puts back), or None."""
-    for p in (Path(run_dir) / ".hydra" / "config.yaml", Path(run_dir) / "config.yaml"):
+    """The training config a run directory records (``config.yaml`` once collected or put back
+    from a stash, ``.hydra/config.yaml`` in runs/), or None for a bare policy file's folder."""
+    for p in (Path(run_dir) / "config.yaml", Path(run_dir) / ".hydra" / "config.yaml"):
         if p.is_file():
             return OmegaConf.load(p)
     return None

@@ -128,7 +128,7 @@ SPEED_HEADER = "PPO iterations to 90% of the final training reward (seed mean)"
 
 
 def question_markdown(question: str, rows: list[dict]) -> str:
-    size = question in LEARNING_SPEED
+    speed = question in LEARNING_SPEED
     body = []
     for r in rows:
         iv = t_interval(r["returns"])
@@ -136,10 +136,10 @@ def question_markdown(question: str, rows: list[dict]) -> str:
         body.append([r["arm"], r["cell"], ENGINE_LABEL.get(r["engine"], r["engine"]),
                      ret + ("†" if r["sanity"] else ""), fmt(r["fall_rate"], 2), fmt(r["real_speed_m_s"], 2),
                      fmt(r["joint_p99"], 1), ", ".join(r["sanity"]) or "—", ", ".join(map(str, r["seeds"])) or "—",
-                     *([fmt(r["iterations_to_90"], 0)] if size else [])])
+                     *([fmt(r["iterations_to_90"], 0)] if speed else [])])
     return md_table(["arm", "cell", "evaluated in", "return", "fall rate", "real speed [m/s]",
                      "fastest joint p99 [rad/s]", "sanity bounds broken", "seeds",
-                     *([SPEED_HEADER] if size else [])], body)
+                     *([SPEED_HEADER] if speed else [])], body)
 
 
 GRANULARITY_FIGURE = "fig_weights_per_leg.png"
