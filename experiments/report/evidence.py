@@ -110,9 +110,5 @@ def robust_sentence(robust_rows: list[tuple], progress: str) -> str:
     name = plan.answer_setting()
     if all(r == "not measured" for _, _, r, _ in robust_rows):
         return f"Under the A1's motor physics in both engines ({name}): no claim is measured yet ({progress})."
-    words = [(num, title, r if not r.startswith("depends") else "unclear") for num, title, r, _ in robust_rows]
-    dep = [str(num) for num, _, r, _ in robust_rows if r.startswith("depends")]
-    s = verdict_sentence(words).rstrip(".")
-    return (f"Under the A1's motor physics in both engines ({name}): {s[0].lower()}{s[1:]}"
-            + (f"; claim{'s' if len(dep) > 1 else ''} {', '.join(dep)} depend{'' if len(dep) > 1 else 's'} on the engine"
-               if dep else "") + f" ({progress}).")
+    s = verdict_sentence(robust_rows).rstrip(".")
+    return f"Under the A1's motor physics in both engines ({name}): {s[0].lower()}{s[1:]} ({progress})."

@@ -32,9 +32,19 @@ def _count(n: int) -> str:
     return NUMBER_WORDS[n] if n < len(NUMBER_WORDS) else str(n)
 
 
+DEPENDS = "depends on the engine"  # a robust verdict whose two engines disagree (evidence.robust)
+
+
+def _by_engine(verdict: str) -> str:
+    """'depends on the engine (MuJoCo: x (..); PyBullet: y)' → 'x in MuJoCo, y in PyBullet'."""
+    inner = verdict[len(DEPENDS) + 2:-1]
+    return ", ".join(f"{verdict_word(v)} in {e}" for e, v in (part.split(": ", 1) for part in inner.split("; ")))
+
+
 def verdict_word(verdict: str) -> str:
-    """'supported', 'not supported', 'unclear' or 'not measured': the first words of a verdict."""
-    for w in ("not supported", "not measured", "supported", "unclear"):
+    """'supported', 'not supported', 'unclear', 'not measured' or 'depends on the engine':
+    the first words of a verdict."""
+    for w in ("not supported", "not measured", "supported", "unclear", DEPENDS):
         if verdict.startswith(w):
             return w
     return verdict
@@ -45,6 +55,8 @@ def short_verdict(verdict: str) -> str:
     word = verdict_word(verdict)
     if word == "supported" and C.ONLY_WHERE_MEASURED in verdict:
         return f"supported ({C.ONLY_WHERE_MEASURED})"  # some of its cells were not run: say so
+    if word == DEPENDS:
+        return verdict  # which engine says what is the point of it
     if word != "unclear":
         return word
     for long, short in (("the means agree with the paper", "the means agree"),
@@ -62,7 +74,8 @@ def verdict_sentence(claims: list[tuple]) -> str:
 
     claims: (number, title, verdict, ...) tuples."""
     groups = {w: [c[0] for c in claims if verdict_word(c[2]) == w]
-              for w in ("supported", "not supported", "unclear", "not measured")}
+              for w in ("supported", "not supported", "unclear", "not measured", DEPENDS)}
+    split = {c[0]: _by_engine(c[2]) for c in claims if verdict_word(c[2]) == DEPENDS}
     n = len(claims)
     lead = ("The reproduction confirms the paper" if len(groups["supported"]) == n else
             "The reproduction does not confirm the paper" if not groups["supported"] else
@@ -76,6 +89,9 @@ def verdict_sentence(claims: list[tuple]) -> str:
              f"leave {_count(len(groups['unclear']))} unclear{nums('unclear')}"]
     if groups["not measured"]:
         parts.append(f"have not measured {_count(len(groups['not measured']))}{nums('not measured')}")
+    if split:  # a robust verdict the engines disagree on: say which engine says what
+        parts.append(f"find {_count(len(split))} engine-dependent ("
+                     + "; ".join(f"claim {n}: {w}" for n, w in split.items()) + ")")
     return f"{lead}: of its {_count(n)} claims our runs " + ", ".join(parts[:-1]) + " and " + parts[-1] + "."
 
 
