@@ -111,7 +111,7 @@ def build(runs_root: Path, out: Path, legacy_root: Path | None = None, scale: st
         (out / "motor_physics.md").write_text(
             "# The A1's motors as physics\n\n" + MOTOR_INTRO + "\n\n" + motor
             + ("\n## Figures 3-6 under motor_physics (trained on MuJoCo; traces of its MuJoCo evaluations)\n\n"
-               "Beside the tables' figures in [README.md](README.md); bands over the seeds trained so far.\n\n"
+               "Shown beside the tables' figures in [README.md](README.md); bands over the seeds trained so far.\n\n"
                + "".join(f"![{cap}]({n})\n\n" if ok else f"- {n}: not produced ({cap}).\n" for n, (ok, cap) in figs.items())
                if figs else "") + ("\n" + trained_in_mujoco_section(trained) if trained else "")
             + f"\nMade by `{command}`.\n")
@@ -119,7 +119,8 @@ def build(runs_root: Path, out: Path, legacy_root: Path | None = None, scale: st
                  scale=scale, motor=motor and motor_physics_markdown(motor_rows, table=False),
                  trained=trained, robust=robust,
                  others=[(ev.label, E.view(runs_root, ev)) for ev in by_set if ev.setting != "tables"],
-                 beyond=beyond_markdown(beyond_rows(runs_root)), open_trained=open_done)
+                 beyond=beyond_markdown(beyond_rows(runs_root)), open_trained=open_done,
+                 beside=setting_figures.get(plan.answer_setting(), {}))
     if legacy_root is not None:
         wrote = L.write_into(out / "STATUS.md", L.legacy_markdown(L.legacy_table(load_metrics(legacy_root), metrics)))
         print(f"{'wrote' if wrote else 'skipped'} the legacy table of {out / 'STATUS.md'}"

@@ -309,9 +309,11 @@ def write_readme(out: Path, command: str, summaries, metrics, t3, t4, figures: d
                  extra: pd.DataFrame | None = None, progress_md: str | None = None, fw: pd.DataFrame | None = None,
                  contact: dict | None = None, scale: str = "paper", motor: str = "", trained: str = "",
                  robust: tuple[str, str] | None = None, others=(), beyond: str = "",
-                 open_trained: tuple[int, int] = (0, 0)) -> str:
+                 open_trained: tuple[int, int] = (0, 0), beside: dict | None = None) -> str:
     """results/README.md on one page: the verdict and the claims table first, then Tables III
     and IV (one row per cell), the figures and the media; the detail sits in the files it links:
+    ``beside``: another setting's figures, name -> (made, caption), each made one shown on the
+    line of the tables' figure it repeats (fig3_w_pos_<setting>.png beside fig3_w_pos.png);
     the table .md files (per seed, sanity, commits), claims.md, sanity.md, progress.md, runs.md.
     A pipeline check (``is_pipeline_check``) gets the banner instead of verdicts."""
     from . import summary as S
@@ -417,7 +419,9 @@ def write_readme(out: Path, command: str, summaries, metrics, t3, t4, figures: d
               if len(wall) else "- Training wall time: n/a (no summary.json).",
               "", "## Figures", ""]
     for name, (ok, caption) in figures.items():
-        lines.append(f"![{caption}]({name})\n" if ok else f"- {name}: not produced ({caption}).\n")
+        twin = [f" ![{cap}]({n})" for n, (made, cap) in (beside or {}).items()
+                if made and n.startswith(name.removesuffix(".png") + "_")]
+        lines.append((f"![{caption}]({name})" if ok else f"- {name}: not produced ({caption}).") + "".join(twin) + "\n")
     lines += ["Final training weights per run: [runs.md](runs.md).", "", *_media(out)]
     text = "\n".join(lines).rstrip("\n") + "\n"
     (out / "README.md").write_text(text)

@@ -450,3 +450,19 @@ def test_an_old_evaluation_is_flagged_for_a_bound_added_after_it_was_made():
     assert sanity_of(old) == (True, ["real_speed_m_s", "motor_work_off_curve_share"])
     assert sanity_of({"real_speed_m_s": 1.0, "sanity_violations": []}) == (True, [])
     assert sanity_of({"mean_return": 3.0}) == (False, [])
+
+
+def test_the_answer_settings_figures_sit_beside_the_tables_figures_they_repeat(runs, tmp_path):
+    from experiments import plan
+
+    name = plan.SETTINGS["motor_physics"].run_name("velocity", "flat", "proposed")
+    _write_training(runs / name / "seed1", 0.6, 0.1)
+    out = tmp_path / "results"
+    R.build(runs, out)
+    lines = (out / "README.md").read_text().splitlines()
+    w_tau = next(ln for ln in lines if "(fig4_w_tau.png)" in ln)
+    assert w_tau == "![w_tau over training](fig4_w_tau.png) ![w_tau over training, motor_physics](fig4_w_tau_motor_physics.png)"
+    assert (out / "fig4_w_tau_motor_physics.png").read_bytes()[:8] == PNG
+    # no dash run of the setting: its fig5 is not made, so the tables' fig5 stands alone
+    assert next(ln for ln in lines if "(fig5_dash_torque_weight_contacts.png)" in ln).endswith(
+        "(fig5_dash_torque_weight_contacts.png)")
