@@ -87,7 +87,8 @@ def build(runs_root: Path, out: Path, legacy_root: Path | None = None, scale: st
     write_runs_md(out, command, summaries, metrics, fw,
                   [(n, load_summaries(runs_root, n), load_metrics(runs_root, n)) for n in plan.SETTINGS if n != "tables"])
     write_open_questions(runs_root, out, command)
-    write_sanity_md(out, command, metrics)
+    others = [(ev.label, E.view(runs_root, ev)) for ev in by_set if ev.setting != "tables"]
+    write_sanity_md(out, command, metrics, others)
     prog = progress(metrics, runs_root, out / "in_progress", scale, tuple(plan.SETTINGS))
     open_done = open_trained(runs_root, scale)
     prog_md = progress_markdown(prog, scale, summaries, {n: load_summaries(runs_root, n) for n in plan.SETTINGS
@@ -118,7 +119,7 @@ def build(runs_root: Path, out: Path, legacy_root: Path | None = None, scale: st
     write_readme(out, command, summaries, metrics, t3, t4, figures, claims, extra, prog_md, fw=fw, contact=stats4,
                  scale=scale, motor=motor and motor_physics_markdown(motor_rows, table=False),
                  trained=trained, robust=robust,
-                 others=[(ev.label, E.view(runs_root, ev)) for ev in by_set if ev.setting != "tables"],
+                 others=others,
                  beyond=beyond_markdown(beyond_rows(runs_root)), open_trained=open_done,
                  beside=setting_figures.get(plan.answer_setting(), {}))
     if legacy_root is not None:

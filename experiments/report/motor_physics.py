@@ -17,14 +17,15 @@ from .runs import checkpoint_iteration, read_json, sanity_of
 from .text import fmt, md_table, short_commit
 
 SETTING = "motor_physics"  # experiments/plan.py SETTINGS: this page's runs are named by its physics
-MOTOR_INTRO = ("Three cells trained again, seed 1, on MuJoCo under `actuator=a1_dc_motor` (the a1_motor curve with"
+MOTOR_INTRO = (f"The seed-1 run of each of these {len(plan.MOTOR_PHYSICS_CELLS)} cells, trained again on MuJoCo under `actuator=a1_dc_motor` (the a1_motor curve with"
                " braking past the no-load speed, held within each substep, rotor inertia 0.01 kg·m², no joint clamp"
                " below 100 rad/s; docs/engines.md), evaluated on the protocol in MuJoCo and in PyBullet (its rotor"
-               " links), beside the tables' cell (PyBullet, a1_motor, seed 1). The fastest joint is the speed the"
+               " links), beside the tables' cell (PyBullet, a1_motor, seed 1); every seed of every cell: Tables III-IV's"
+               " evidence sets (b) and (c) in README.md, each run's commands in runs.md. The fastest joint is the speed the"
                " engine integrated before any clamp (PyBullet: the clamped speed). Evaluated on the protocol (64"
                " robots × 20 s, eval seed 12345) with `python -m a1_softmix.evaluate +task=<task> terrain=flat"
-               " controller=<c> env.sim.engine=mujoco actuator=a1_dc_motor` (eval/none) and `python -m"
-               " a1_softmix.evaluate checkpoint=<run>/seed1/policy.pt env.sim.engine=pybullet` (eval/none_pybullet),"
+               " controller=<c> seed=1 env.sim.engine=mujoco actuator=a1_dc_motor` (eval/none) and the same with"
+               " `env.sim.engine=pybullet eval.trained_engine=mujoco` (eval/none_pybullet),"
                " at the commits of the table's last column.")
 # (column, metrics.json key, digits)
 FIGURES = (("return", "mean_return", 2), ("real speed [m/s]", "real_speed_m_s", 2),
@@ -35,7 +36,7 @@ TABLES, NEW = "tables: PyBullet, a1_motor", ("MuJoCo, a1_dc_motor", "PyBullet, a
 # each a fidelity change with its source, and what one test of it costs on this machine.
 CANDIDATES = (
     "What is left where the dash still runs past 4 m/s, each testable by one dash/flat/proposed training on"
-    " MuJoCo (about an hour of one core) and its two evaluations (minutes):"
+    " MuJoCo (about an hour of the machine) and its two evaluations (minutes):"
     " (a) the ground's friction: the paper's 10.0 makes μ = 5 at the toe in both engines, where rubber on"
     " ground is about 0.6-1 (MuJoCo Menagerie's unitree_a1 gives its feet 0.8); it is the paper's stated"
     " terrain, so only a cell beyond the paper could test it, never the tables;"

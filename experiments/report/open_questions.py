@@ -30,11 +30,11 @@ from .text import fmt, fmt_ci, md_table
 def _arms(question: str) -> list[tuple[str, tuple, str]]:
     """(label, cell, run name) of a question's references, then its variants' cells."""
     st = plan.SETTINGS[plan.OPEN_SETTING]
-    out = [("reference (the paper's network, three controllers)", c, st.run_name(*c))
+    out = [("reference (the paper's widths, three controllers)", c, st.run_name(*c))
            for c in plan.REFERENCES[question]]
     if question == "size":  # the four-controller widths' reference: the fourth_controller arm's mix
         four = next(v for v in plan.VARIANTS if v.question == "fourth_controller")
-        out += [("reference (the paper's network, four controllers)", c, four.run_name(*c))
+        out += [("reference (the paper's widths, four controllers)", c, four.run_name(*c))
                 for c in four.cells if c[:2] == plan.UNEVEN]
     out += [(v.label, c, v.run_name(*c)) for v in plan.VARIANTS if v.question == question for c in v.cells]
     return out

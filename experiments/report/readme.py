@@ -259,18 +259,24 @@ def write_claims_md(out: Path, command: str, claims, t3: pd.DataFrame, t4: pd.Da
               "The unit-free ratios beside the paper's (its returns have no stated units), and every claim"
               " our runs do not support or whose means do not all point the paper's way.", ""]
     dis = disagreements(t3, t4, [(c[0], c[1], c[2]) for c in claims])
+    listed = {num for num, _, r, _ in robust_rows if r.startswith(("not supported", "depends"))}
     dis += [f"claim ({num}) \"{title}\" under {robust_label}: {r} (the robust verdict)"
-            for num, title, r, _ in robust_rows if r.startswith(("not supported", "depends"))]
+            for num, title, r, _ in robust_rows if num in listed]
+    # an unclear robust verdict hides which way each engine's means point: say it where they do not all agree
+    dis += [f"claim ({num}) \"{title}\" in {ev.label}: {v}" for ev, found in (others or {}).items()
+            for num, title, v, *_ in found if num not in listed and ("go against" in v or "partly agree" in v)]
     lines += [f"- {d}" for d in dis] if dis else ["- nothing measured to compare."]
     text = "\n".join(lines) + "\n"
     (out / "claims.md").write_text(text)
     return text
 
 
-def write_sanity_md(out: Path, command: str, metrics: pd.DataFrame) -> str:
-    """results/sanity.md: every evaluation that breaks a physics sanity bound."""
+def write_sanity_md(out: Path, command: str, metrics: pd.DataFrame, others=()) -> str:
+    """results/sanity.md: every evaluation that breaks a physics sanity bound, the tables' first,
+    then each other evidence set's (``others``: (label, its metrics frame))."""
     text = ("# Physics sanity of every evaluation\n\n" f"Made by `{command}` from the run files only.\n\n"
-            + sanity_markdown(metrics))
+            + sanity_markdown(metrics)
+            + "".join(f"\n## {label}\n\n{sanity_markdown(m)}" for label, m in others))
     (out / "sanity.md").write_text(text)
     return text
 
@@ -282,14 +288,21 @@ def write_progress_md(out: Path, command: str, progress_md: str) -> str:
     return text
 
 
-def _sanity_line(metrics: pd.DataFrame) -> str:
-    if metrics.empty:
+def _broken(metrics: pd.DataFrame) -> pd.DataFrame:
+    return metrics[metrics["has_sanity"] & metrics["sanity_broken"].map(bool)] if not metrics.empty else metrics
+
+
+def _sanity_line(metrics: pd.DataFrame, others=()) -> str:
+    """How many evaluations break a bound: the tables' (with their cells), then each other
+    evidence set's (``others``: (label, its metrics frame))."""
+    if metrics.empty and not any(len(m) for _, m in others):
         return "No evaluation to check."
-    broken = metrics[metrics["has_sanity"] & metrics["sanity_broken"].map(bool)]
+    broken = _broken(metrics)
     cells = sorted({run_label(r.task, r.terrain, r.controller) for r in broken.itertuples()})
-    return (f"{len(broken)} of {len(metrics)} evaluations {'breaks' if len(broken) == 1 else 'break'} a physics sanity bound"
-            + (f" ({marks.MARK}; cells: {', '.join(cells)})" if cells else "")
-            + ": [sanity.md](sanity.md) lists each.")
+    rest = "".join(f"; {label}: {len(_broken(m))} of {len(m)}" for label, m in others if len(m))
+    return (f"{len(broken)} of {len(metrics)} evaluations of the tables {'breaks' if len(broken) == 1 else 'break'}"
+            " a physics sanity bound" + (f" ({marks.MARK}; cells: {', '.join(cells)})" if cells else "")
+            + rest + ": [sanity.md](sanity.md) lists each.")
 
 
 def trained_in_mujoco_section(trained: str) -> str:
@@ -378,9 +391,9 @@ def write_readme(out: Path, command: str, summaries, metrics, t3, t4, figures: d
                   " env.sim.engine=mujoco actuator=a1_dc_motor`, seed 1 shown, paper scale; then `python -m"
                   " a1_softmix.evaluate` with the same overrides, and with `env.sim.engine=pybullet"
                   " eval.trained_engine=mujoco` into eval/none_pybullet); a run still training shows its stashed"
-                  " iteration (in_progress/<run>/seed1/RESUME.md names its commits). Each run's training"
-                  " and evaluation commits: [motor_physics.md](motor_physics.md).",
-                  "What each cell is and how it was made: [motor_physics.md](motor_physics.md).", ""]
+                  " iteration (in_progress/<run>/seed<N>/RESUME.md names its commits). What each seed-1 cell is,"
+                  " with its training and evaluation commits: [motor_physics.md](motor_physics.md); every seed's:"
+                  " [runs.md](runs.md).", ""]
     if beyond:
         lines += ["## Beyond the paper: the dash on another floor", "",
                   "A setting that tests the physics, not the method (experiments/plan.py SETTINGS, `table=False`):"
@@ -389,7 +402,8 @@ def write_readme(out: Path, command: str, summaries, metrics, t3, t4, figures: d
                   " (`make reproduce SETTINGS=motor_physics_mu0.8`):", "", beyond]
     if (out / "open_questions.md").exists():
         done, planned = open_trained
-        lines += ["The paper's open questions (more controllers against network size, depth per controller) and"
+        lines += ["The paper's open questions (a fourth controller, more controllers against network size, depth per"
+                  " controller) and"
                   f" the weight granularity, three seeds an arm under the motor physics ({done} of {planned} trainings"
                   " done): [open_questions.md](open_questions.md).", ""]
     if extra is not None and not extra.empty:
@@ -403,7 +417,7 @@ def write_readme(out: Path, command: str, summaries, metrics, t3, t4, figures: d
     lines += [CI_NOTE, "",
               f"{marks.MARK} the policy breaks a physics sanity bound in some seed (a1_softmix.sanity: "
               + ", ".join(f"{k} <= {v:g}" for k, v in marks.BOUNDS.items())
-              + "): its numbers do not describe a gait a real A1 could run. " + _sanity_line(metrics), ""]
+              + "): its numbers do not describe a gait a real A1 could run. " + _sanity_line(metrics, others), ""]
     lines += ["## Setup", "",
               f"- Scale: {', '.join(scales) or 'n/a'}; seeds: {', '.join(map(str, seeds)) or 'n/a'}"
               + ("; which cell has which, and what is left: [progress.md](progress.md)." if progress_md else "."),

@@ -98,12 +98,17 @@ def test_claims_md_lists_a_robust_contradiction_among_the_disagreements(tmp_path
 
     rows = [(2, "b", "unclear", "same"), (3, "c", "not supported", "differs (unclear)"),
             (4, "d", "depends on the engine (MuJoCo: supported; PyBullet: unclear)", "n/a")]
-    text = write_claims_md(tmp_path, "cmd", [], pd.DataFrame(), pd.DataFrame(), robust_rows=rows,
+    partly = "unclear (the means partly agree with the paper (2 of 3 comparisons))"
+    mujoco = E.evidence_sets()[1]
+    others = {mujoco: [(2, "b", partly, "the comparisons"), (3, "c", "not supported", "w_tau"), (4, "d", partly, "x")]}
+    text = write_claims_md(tmp_path, "cmd", [], pd.DataFrame(), pd.DataFrame(), others=others, robust_rows=rows,
                            robust_label="motor_physics")
     dis = text.split("## Where ours disagrees with the paper")[1]
     assert 'claim (3) "c" under motor_physics: not supported (the robust verdict)' in dis
     assert 'claim (4) "d" under motor_physics: depends on the engine' in dis
-    assert 'claim (2)' not in dis
+    # an unclear robust verdict whose means partly go the other way in one engine is listed with that engine
+    assert f'claim (2) "b" in {mujoco.label}: {partly}' in dis
+    assert 'claim (4) "d" in' not in dis and 'claim (3) "c" in' not in dis  # listed once, by its robust verdict
     assert "if any one of its comparisons is" in text  # the combining rule is published
 
 

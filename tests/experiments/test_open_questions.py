@@ -77,7 +77,7 @@ def test_each_width_is_compared_with_the_paper_width_of_its_own_number_of_contro
     text = Q.answer(Q.arm_rows(tmp_path, "size"))
     assert f"{double4.label} on velocity/uneven/proposed_foot_force: unclear at 3 seeds (+0.50" in text, text
     assert f"{double3.label} on velocity/uneven/proposed: unclear at 3 seeds (+0.50" in text, text
-    assert "reference (the paper's network, four controllers) on" not in text
+    assert "reference (the paper's widths, four controllers) on" not in text
 
 
 def test_iterations_to_ninety_percent_of_the_final_return_by_hand():

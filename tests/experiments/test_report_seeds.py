@@ -240,8 +240,25 @@ def test_build_writes_sanity_columns_per_seed_csv_and_the_sanity_page_the_readme
     assert "3 of 4 evaluations carry the figures" in sanity
     assert "- dash / flat / proposed, seed 1, eval/none (eval seed 12345): † real_speed_m_s 10.800 > 4" in sanity
     assert "dash / flat / hybrid, seed 1" not in sanity
-    assert ("1 of 4 evaluations breaks a physics sanity bound (†; cells: dash / flat / proposed):"
+    assert ("1 of 4 evaluations of the tables breaks a physics sanity bound (†; cells: dash / flat / proposed):"
             " [sanity.md](sanity.md) lists each.") in readme
+
+
+def test_the_sanity_count_and_page_cover_every_evidence_set_not_only_the_tables(dash_tree, tmp_path):
+    from experiments import plan
+
+    mp = plan.SETTINGS["motor_physics"].run_name("dash", "flat", "proposed")
+    _eval(dash_tree, mp, 1, "none", mean_return=250.0, **_sane(6.5, sanity_violations=["real_speed_m_s"]))
+    _eval(dash_tree, mp, 1, "none_pybullet", mean_return=200.0, **_sane(3.5))
+    out = tmp_path / "results"
+    R.build(dash_tree, out)
+    readme, sanity = (out / "README.md").read_text(), (out / "sanity.md").read_text()
+    assert ("1 of 4 evaluations of the tables breaks a physics sanity bound (†; cells: dash / flat / proposed);"
+            " (b) motor_physics in MuJoCo: 1 of 1; (c) motor_physics in PyBullet: 0 of 1:"
+            " [sanity.md](sanity.md) lists each.") in readme
+    mujoco = sanity.split("## (b) motor_physics in MuJoCo")[1].split("## (c)")[0]
+    assert "dash / flat / proposed, seed 1, eval/none (eval seed 12345): † real_speed_m_s 6.500 > 4" in mujoco
+    assert "None of those breaks a bound." in sanity.split("## (c) motor_physics in PyBullet")[1]
 
 
 # --------------------------------------------------------------------------- loading
