@@ -97,7 +97,7 @@ def build(runs_root: Path, out: Path, legacy_root: Path | None = None, scale: st
     mine = prog[(prog.setting == name) & (prog.seed_kind == "seed")]
     robust = (E.evidence_markdown(by_set, robust_rows),
               E.robust_sentence(robust_rows, f"{int((mine.state == 'evaluated').sum())} of its {len(mine)} planned"
-                                             f" trainings evaluated; progress.md"))
+                                             f" trainings evaluated (progress.md)"))
     write_progress_md(out, command, prog_md)
     if check:
         (out / "claims.md").unlink(missing_ok=True)  # a pipeline check has no verdicts to keep

@@ -109,6 +109,6 @@ def robust_sentence(robust_rows: list[tuple], progress: str) -> str:
 
     name = plan.answer_setting()
     if all(r == "not measured" for _, _, r, _ in robust_rows):
-        return f"Under the A1's motor physics in both engines ({name}): no claim is measured yet ({progress})."
+        return f"Under the A1's motor physics in both engines ({name}): no claim is measured yet, with {progress}."
     s = verdict_sentence(robust_rows).rstrip(".")
-    return f"Under the A1's motor physics in both engines ({name}): {s[0].lower()}{s[1:]} ({progress})."
+    return f"Under the A1's motor physics in both engines ({name}): {s[0].lower()}{s[1:]}, with {progress}."

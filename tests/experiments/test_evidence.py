@@ -82,7 +82,7 @@ def test_engines_that_agree_give_the_robust_verdict_and_engines_that_differ_say_
     assert "from training" not in next(ln for ln in md.splitlines() if ln.startswith("| 2 |"))
     sentence = E.robust_sentence(E.answer(by), "1 of 36 planned trainings evaluated")
     assert "find one engine-dependent (claim 2: supported in MuJoCo, not supported in PyBullet)" in sentence
-    assert "unclear (claim 2)" not in sentence and sentence.endswith("(1 of 36 planned trainings evaluated).")
+    assert "unclear (claim 2)" not in sentence and sentence.endswith(", with 1 of 36 planned trainings evaluated.")
 
 
 def test_robust_keeps_only_where_measured_when_an_engine_lacks_cells():

@@ -231,7 +231,7 @@ def test_the_readme_opens_with_the_verdict_and_states_each_footnote_once_on_one_
     lines = readme.splitlines()
     # the robust answer first (no motor-physics run here), then the tables' verdict
     assert lines[2] == ("**Under the A1's motor physics in both engines (motor_physics): no claim is measured yet"
-                        " (0 of its 36 planned trainings evaluated; progress.md).**")
+                        ", with 0 of its 36 planned trainings evaluated (progress.md).**")
     assert lines[4] == ("The tables (PyBullet, the idealised a1_motor, 3 seeds): the reproduction does not confirm the"
                         " paper: of its five claims our runs support none, contradict none and leave five unclear"
                         " (claims 1, 2, 3, 4, 5).")
