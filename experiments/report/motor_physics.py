@@ -17,12 +17,12 @@ from .runs import checkpoint_iteration, read_json, sanity_of
 from .text import fmt, md_table, short_commit
 
 SETTING = "motor_physics"  # experiments/plan.py SETTINGS: this page's runs are named by its physics
-MOTOR_INTRO = (f"The seed-1 run of each of these {len(plan.MOTOR_PHYSICS_CELLS)} cells, trained again on MuJoCo under `actuator=a1_dc_motor` (the a1_motor curve with"
-               " braking past the no-load speed, held within each substep, rotor inertia 0.01 kg·m², no joint clamp"
+MOTOR_INTRO = (f"The seed-1 run of each of these {len(plan.MOTOR_PHYSICS_CELLS)} cells, trained again on MuJoCo"
+               " under `actuator=a1_dc_motor` (the a1_motor curve with braking past the no-load speed, held within each substep, rotor inertia 0.01 kg·m², no joint clamp"
                " below 100 rad/s; docs/engines.md), evaluated on the protocol in MuJoCo and in PyBullet (its rotor"
-               " links), beside the tables' cell (PyBullet, a1_motor, seed 1); every seed of every cell: Tables III-IV's"
-               " evidence sets (b) and (c) in README.md, each run's commands in runs.md. The fastest joint is the speed the"
-               " engine integrated before any clamp (PyBullet: the clamped speed). Evaluated on the protocol (64"
+               " links), beside the tables' cell (PyBullet, a1_motor, seed 1); every seed of every cell: Tables"
+               " III-IV's evidence sets (b) and (c) in README.md, each run's commands in runs.md. The fastest joint is"
+               " the speed the engine integrated before any clamp (PyBullet: the clamped speed). Evaluated on the protocol (64"
                " robots × 20 s, eval seed 12345) with `python -m a1_softmix.evaluate +task=<task> terrain=flat"
                " controller=<c> seed=1 env.sim.engine=mujoco actuator=a1_dc_motor` (eval/none) and the same with"
                " `env.sim.engine=pybullet eval.trained_engine=mujoco` (eval/none_pybullet),"
