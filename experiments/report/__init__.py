@@ -49,7 +49,7 @@ from .stats import Interval, paired_interval, t_interval, welch_interval
 from .tables import (PAPER_T3, PAPER_T4, T3_CONTROLLERS, make_table3, make_table4, metric, table3_markdown,
                      table4_markdown)
 from .text import MISSING, NOT_RUN, fmt
-from .traces import air_times_from_traces, contact_vs_flight, pick_agent, trace_dt
+from .traces import air_times_from_traces, contact_vs_flight, pick_agent, speed_over_seeds, trace_dt
 from .weights import W_POS, W_TAU, final_weight, final_weights, weight_curves
 
 __all__ = [
@@ -59,6 +59,6 @@ __all__ = [
     "load_metrics", "load_summaries", "load_traces", "load_weights", "parse_run_name", "seed_table", "seed_values",
     "Interval", "paired_interval", "t_interval", "welch_interval", "PAPER_T3", "PAPER_T4", "T3_CONTROLLERS",
     "make_table3", "make_table4", "metric", "table3_markdown", "table4_markdown", "MISSING", "NOT_RUN", "fmt",
-    "air_times_from_traces", "contact_vs_flight", "pick_agent", "trace_dt", "W_POS", "W_TAU", "final_weight",
+    "air_times_from_traces", "contact_vs_flight", "pick_agent", "speed_over_seeds", "trace_dt", "W_POS", "W_TAU", "final_weight",
     "final_weights", "weight_curves",
 ]

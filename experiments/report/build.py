@@ -25,7 +25,7 @@ from .progress import progress, progress_markdown
 from .readme import (banner, is_pipeline_check, provenance, report_command, trained_in_mujoco_section, write_claims_md,
                      write_progress_md,
                      write_readme, write_runs_md, write_sanity_md)
-from .runs import load_all_traces, load_metrics, load_summaries, load_traces, load_training, load_weights, seed_table
+from .runs import load_all_traces, load_metrics, load_summaries, load_training, load_weights, seed_table
 from .tables import (extra_markdown, make_extra_table, make_table3, make_table4, seeds3, seeds4, seeds_extra,
                      table3_markdown,
                      table4_markdown, write_table)
@@ -52,10 +52,10 @@ def build(runs_root: Path, out: Path, legacy_root: Path | None = None, scale: st
     tr_all = load_all_traces(runs_root, "dash", "flat", "proposed", "none")
     tr_none = tr_all[min(tr_all)] if tr_all else None
     seed = int(tr_none.seed.iloc[0]) if tr_none is not None else None
-    tr_abl = load_traces(runs_root, "dash", "flat", "proposed", "no_torque", seed=seed)
+    abl_all = load_all_traces(runs_root, "dash", "flat", "proposed", "no_torque")
 
     figures = {}
-    of_seed = f" (training seed {seed}, the lowest with traces)" if seed is not None else ""
+    of_seed = (f" (training seed {seed}, the lowest with traces" + _beside(tr_all) + ")") if seed is not None else ""
     specs = [
         ("fig_tables.png", lambda p: F.plot_tables(metrics, t3, t4, p),
          "Tables III-IV at a glance: returns per seed with their 95% interval, and the ratios beside the paper's",
@@ -64,10 +64,11 @@ def build(runs_root: Path, out: Path, legacy_root: Path | None = None, scale: st
          "no weights.csv with a joint_position column"),
         ("fig4_w_tau.png", lambda p: F.plot_w_tau(weights, p), "w_tau over training",
          "no proposed weights.csv with a torque column"),
-        ("fig5_dash_torque_weight_contacts.png", lambda p: F.plot_torque_contacts(tr_none, p),
+        ("fig5_dash_torque_weight_contacts.png", lambda p: F.plot_torque_contacts(tr_none, p, by_seed=tr_all),
          "dash torque weight and foot contacts" + of_seed, "no dash/flat/proposed eval/none traces.csv"),
-        ("fig6_no_torque_ablation.png", lambda p: F.plot_no_torque(tr_none, tr_abl, p),
-         "dash with vs without the torque path" + of_seed, "needs dash/flat/proposed traces of eval/none and eval/no_torque"),
+        ("fig6_no_torque_ablation.png", lambda p: F.plot_no_torque(tr_all, abl_all, p),
+         "dash with vs without the torque path" + _of_seeds(tr_all, abl_all),
+         "needs dash/flat/proposed traces of eval/none and eval/no_torque"),
         ("fig_action_std.png", lambda p: F.plot_action_std(load_training(runs_root), legacy, p),
          "exploration std over training, beside the earlier runs' final std", "no training.csv"),
     ]
@@ -135,6 +136,20 @@ def build(runs_root: Path, out: Path, legacy_root: Path | None = None, scale: st
     return {"table3": t3, "table4": t4, "figures": figures, "claims": claims, "contact": stats4, "progress": prog}
 
 
+def _beside(traces: dict) -> str:
+    """Fig. 5's caption tail where it has the panel of every seed's contact and flight means."""
+    return (f", beside each seed's contact / flight means (seeds {', '.join(map(str, sorted(traces)))})"
+            if len(traces) > 1 else "")
+
+
+def _of_seeds(none: dict, abl: dict) -> str:
+    """Fig. 6's caption tail: the training seeds it spans (those with both evaluations' traces)."""
+    seeds = sorted(set(none) & set(abl))
+    if len(seeds) > 1:
+        return f" (training seeds {', '.join(map(str, seeds))}: mean over seeds, their min-max band)"
+    return f" (training seed {seeds[0]})" if seeds else ""
+
+
 def _setting_figures(runs_root: Path, out: Path, setting: str) -> dict:
     """Figures 3-6 of one setting's runs (its weights over training; the dash traces of its
     evaluations in its training engine) as fig<k>_..._<setting>.png; name -> (made, caption)."""
@@ -142,15 +157,15 @@ def _setting_figures(runs_root: Path, out: Path, setting: str) -> dict:
     tr = load_all_traces(runs_root, "dash", "flat", "proposed", "none", setting)
     none = tr[min(tr)] if tr else None
     seed = int(none.seed.iloc[0]) if none is not None else None
-    abl = load_traces(runs_root, "dash", "flat", "proposed", "no_torque", seed=seed, setting=setting)
+    abl = load_all_traces(runs_root, "dash", "flat", "proposed", "no_torque", setting)
     specs = [(f"fig3_w_pos_{setting}.png", lambda p: F.plot_w_pos(weights, p, f", {setting}"),
               f"w_pos over training, {setting}"),
              (f"fig4_w_tau_{setting}.png", lambda p: F.plot_w_tau(weights, p, f", {setting}"),
               f"w_tau over training, {setting}"),
-             (f"fig5_dash_torque_weight_contacts_{setting}.png", lambda p: F.plot_torque_contacts(none, p),
-              f"dash torque weight and foot contacts, {setting}, seed {seed}"),
-             (f"fig6_no_torque_ablation_{setting}.png", lambda p: F.plot_no_torque(none, abl, p),
-              f"dash with vs without the torque path, {setting}, seed {seed}")]
+             (f"fig5_dash_torque_weight_contacts_{setting}.png", lambda p: F.plot_torque_contacts(none, p, by_seed=tr),
+              f"dash torque weight and foot contacts, {setting}, seed {seed}" + _beside(tr)),
+             (f"fig6_no_torque_ablation_{setting}.png", lambda p: F.plot_no_torque(tr, abl, p),
+              f"dash with vs without the torque path, {setting}" + _of_seeds(tr, abl))]
     made = {}
     for name, fn, caption in specs:
         ok = bool(fn(out / name))

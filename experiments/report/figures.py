@@ -19,7 +19,7 @@ from .runs import LEGS, TERRAINS, seed_table  # noqa: E402
 from .stats import t_interval  # noqa: E402
 from .tables import T3_CONTROLLERS, T3_RATIOS, T4_RATIOS  # noqa: E402
 from .text import run_label  # noqa: E402
-from .traces import air_times_from_traces, pick_agent, speed_over_time, trace_dt  # noqa: E402
+from .traces import air_times_from_traces, contact_vs_flight, pick_agent, speed_over_seeds, speed_over_time, trace_dt  # noqa: E402
 from .weights import W_POS, W_TAU, weight_curves  # noqa: E402
 
 DPI, FIGSIZE = 120, (7, 4)
@@ -84,17 +84,33 @@ def plot_w_tau(weights: pd.DataFrame, path: Path, of: str = "") -> bool:
                         "Fig. 4: torque / position weight during training (mean over robots)" + of, path)
 
 
-def plot_torque_contacts(tr: pd.DataFrame, path: Path, window_s: float = 4.0, robot: int | None = None) -> bool:
-    """Fig. 5: one agent's w_torque over time (top) and its feet's contacts as a raster (bottom)."""
+def _seed_of(tr: pd.DataFrame) -> int | None:
+    """The training seed of one evaluation's traces (its seed column), None if it has none."""
+    return int(tr.seed.iloc[0]) if "seed" in tr and len(tr) else None
+
+
+def plot_torque_contacts(tr: pd.DataFrame, path: Path, window_s: float = 4.0, robot: int | None = None,
+                         by_seed: dict[int, pd.DataFrame] | None = None) -> bool:
+    """Fig. 5: one agent's w_torque over time (top) and its feet's contacts as a raster (bottom);
+    with ``by_seed`` ({seed: traces}, two or more), a panel beside them of each seed's mean w_tau
+    with a foot in contact and in flight (claim 4's ratio, over every robot and leg)."""
     if tr is None or tr.empty or "w_torque" not in tr:
         return False
+    seeds = {k: v for k, v in (by_seed or {}).items() if not v.empty and "w_torque" in v}
     robot = pick_agent(tr) if robot is None else robot
     g = tr[tr.robot == robot].sort_values("step")
     t_end = float(g["t_s"].max())
     t0 = 1.0 if t_end >= window_s + 1.0 else float(g["t_s"].min())  # skip the first second (drop)
     g = g[(g.t_s >= t0) & (g.t_s <= t0 + window_s)]
     dt = trace_dt(tr)
-    fig, (a1, a2) = plt.subplots(2, 1, figsize=FIGSIZE, sharex=True, gridspec_kw={"height_ratios": [3, 2]})
+    if len(seeds) > 1:
+        fig = plt.figure(figsize=(10.5, 4))
+        grid = fig.add_gridspec(2, 2, height_ratios=[3, 2], width_ratios=[3, 1.2])
+        a1 = fig.add_subplot(grid[0, 0])
+        a2 = fig.add_subplot(grid[1, 0], sharex=a1)
+        _contact_flight_by_seed(fig.add_subplot(grid[:, 1]), seeds)
+    else:
+        fig, (a1, a2) = plt.subplots(2, 1, figsize=FIGSIZE, sharex=True, gridspec_kw={"height_ratios": [3, 2]})
     a1.plot(g["t_s"], g["w_torque"], color="C3", lw=1.4, label="w_tau (direct-torque weight)")
     a1.set_ylabel("w_tau [-]")
     a1.set_ylim(-0.02, 1.02)
@@ -120,18 +136,50 @@ def plot_torque_contacts(tr: pd.DataFrame, path: Path, window_s: float = 4.0, ro
     return True
 
 
-def plot_no_torque(tr_none: pd.DataFrame, tr_abl: pd.DataFrame, path: Path) -> bool:
-    """Fig. 6: dash proposed with vs without the torque path: vx over time and air-time histogram."""
-    if tr_none is None or tr_abl is None or tr_none.empty or tr_abl.empty:
+def _contact_flight_by_seed(ax, seeds: dict[int, pd.DataFrame]) -> None:
+    """Each seed's mean w_tau over its (step, leg) pairs with the foot in contact and in flight,
+    one pair of markers per seed joined by a line, its contact / flight ratio above it."""
+    for x, (seed, tr) in enumerate(sorted(seeds.items())):
+        s = contact_vs_flight(tr, "w_torque")
+        ax.plot([x, x], [s["mean_flight"], s["mean_contact"]], color="0.6", lw=1)
+        ax.plot(x, s["mean_contact"], "o", color="C3", label="foot in contact" if x == 0 else None)
+        ax.plot(x, s["mean_flight"], "s", mfc="none", color="C0", label="foot in flight" if x == 0 else None)
+        if s["mean_flight"] > 0:
+            ax.annotate(f"{s['mean_contact'] / s['mean_flight']:.2f}", (x, max(s["mean_contact"], s["mean_flight"])),
+                        textcoords="offset points", xytext=(0, 5), ha="center", fontsize=7)
+    ax.set_xticks(range(len(seeds)), [str(k) for k in sorted(seeds)])
+    ax.set_xlim(-0.6, len(seeds) - 0.4)
+    ax.set_xlabel("training seed")
+    ax.set_ylabel("mean w_tau [-]")
+    ax.set_title("every robot: contact vs flight\n(number: the ratio, claim 4)", fontsize=9)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7, loc="lower right")
+
+
+def plot_no_torque(tr_none, tr_abl, path: Path) -> bool:
+    """Fig. 6: dash proposed with vs without the torque path: vx over time and air-time histogram.
+
+    tr_none, tr_abl: one evaluation's traces, or {seed: traces}. With several seeds (those that
+    have both), the speed is the mean over seeds of each seed's robot mean, with the seeds'
+    min-max band, and the histogram pools the seeds' flight phases; with one, mean ± std over robots."""
+    none = tr_none if isinstance(tr_none, dict) else ({} if tr_none is None else {_seed_of(tr_none): tr_none})
+    abl = tr_abl if isinstance(tr_abl, dict) else ({} if tr_abl is None else {_seed_of(tr_abl): tr_abl})
+    seeds = sorted(s for s in none if s in abl and not none[s].empty and not abl[s].empty)
+    if not seeds:
         return False
     fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 4), gridspec_kw={"width_ratios": [3, 2]})
     air = {}
-    for tr, lab, col, ls in ((tr_none, "with torque (plain)", "C0", "-"), (tr_abl, "torque removed", "C1", "--")):
-        s = speed_over_time(tr)
-        a1.plot(s["t_s"], s["mean"], color=col, lw=1.3, ls=ls, label=f"{lab}: mean over robots")
-        a1.fill_between(s["t_s"], s["mean"] - s["std"].fillna(0), s["mean"] + s["std"].fillna(0),
-                        color=col, alpha=0.2, label=f"{lab}: ± std")
-        air[lab] = (air_times_from_traces(tr)["air_s"].to_numpy(), col)
+    for by_seed, lab, col, ls in ((none, "with torque (plain)", "C0", "-"), (abl, "torque removed", "C1", "--")):
+        if len(seeds) > 1:
+            s = speed_over_seeds({k: by_seed[k] for k in seeds})
+            a1.plot(s["t_s"], s["mean"], color=col, lw=1.3, ls=ls, label=f"{lab}: mean over seeds")
+            a1.fill_between(s["t_s"], s["min"], s["max"], color=col, alpha=0.2, label=f"{lab}: seeds' min-max")
+        else:
+            s = speed_over_time(by_seed[seeds[0]])
+            a1.plot(s["t_s"], s["mean"], color=col, lw=1.3, ls=ls, label=f"{lab}: mean over robots")
+            a1.fill_between(s["t_s"], s["mean"] - s["std"].fillna(0), s["mean"] + s["std"].fillna(0),
+                            color=col, alpha=0.2, label=f"{lab}: ± std")
+        air[lab] = (np.concatenate([air_times_from_traces(by_seed[k])["air_s"].to_numpy() for k in seeds]), col)
     a1.set_xlabel("time in episode [s]")
     a1.set_ylabel("forward body speed vx [m/s]")
     a1.set_title("forward speed (robots still in their episode)", fontsize=10)
@@ -139,7 +187,8 @@ def plot_no_torque(tr_none: pd.DataFrame, tr_abl: pd.DataFrame, path: Path) -> b
     a1.legend(fontsize=7, loc="best")
     allv = np.concatenate([v for v, _ in air.values()]) if air else np.array([])
     if allv.size:
-        bins = np.linspace(0.0, max(float(allv.max()), 0.04) + 1e-9, 25)
+        top = max(float(np.percentile(allv, 99.5)), 0.04)  # a rare long flight would squash the rest
+        bins = np.linspace(0.0, top + 1e-9, 25)
         for lab, (v, col) in air.items():
             if v.size:
                 a2.hist(v, bins=bins, density=True, histtype="step", lw=1.5, color=col,
@@ -147,14 +196,16 @@ def plot_no_torque(tr_none: pd.DataFrame, tr_abl: pd.DataFrame, path: Path) -> b
                         label=f"{lab}: mean {v.mean():.3f} s (n={v.size})")
     else:
         a2.text(0.5, 0.5, "no complete flight phases", ha="center", va="center", transform=a2.transAxes)
-    a2.set_xlabel("foot air time per flight phase [s]")
+    a2.set_xlabel("air time per flight phase [s] (to its 99.5th pct.)")
     a2.set_ylabel("density [1/s]")
     a2.set_title("foot air-time distribution (all legs)", fontsize=10)
     a2.grid(alpha=0.3)
     if a2.get_legend_handles_labels()[0]:
         a2.legend(fontsize=7, loc="best")
-    seed = f", training seed {int(tr_none.seed.iloc[0])}" if "seed" in tr_none else ""
-    fig.suptitle(f"Fig. 6: dash, proposed policy with vs without the torque command{seed}")
+    named = [k for k in seeds if k is not None]
+    of = (f", training seed {named[0]}" if len(named) == 1 else
+          f", training seeds {', '.join(map(str, named))}" if named else "")
+    fig.suptitle(f"Fig. 6: dash, proposed policy with vs without the torque command{of}")
     fig.tight_layout()
     fig.savefig(path, dpi=DPI)
     plt.close(fig)

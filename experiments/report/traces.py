@@ -75,3 +75,12 @@ def pick_agent(tr: pd.DataFrame) -> int:
 def speed_over_time(tr: pd.DataFrame) -> pd.DataFrame:
     """Per time step: mean and std of body vx over the robots still in their episode."""
     return tr.groupby("t_s")["vx"].agg(["mean", "std", "count"]).reset_index()
+
+
+def speed_over_seeds(traces: dict[int, pd.DataFrame]) -> pd.DataFrame:
+    """Per time step t_s: over the seeds (each one's vx mean over its robots still in their
+    episode), their mean, min, max and count ``seeds``; a seed with no robot left at t_s
+    does not count there."""
+    per_seed = pd.concat({s: speed_over_time(tr).set_index("t_s")["mean"] for s, tr in traces.items()}, axis=1)
+    return pd.DataFrame({"mean": per_seed.mean(axis=1), "min": per_seed.min(axis=1),
+                         "max": per_seed.max(axis=1), "seeds": per_seed.count(axis=1)}).reset_index()

@@ -342,6 +342,27 @@ def test_weight_curve_over_seeds_is_their_mean_with_a_min_to_max_band(tmp_path):
     np.testing.assert_allclose(c["max"], 0.9)
 
 
+def test_dash_speed_over_seeds_is_the_mean_of_each_seeds_robot_mean_and_figs_5_6_draw_every_seed(tmp_path):
+    def tr(seed, vx_by_robot, steps):  # robot r runs steps[r] steps at vx_by_robot[r]
+        return pd.DataFrame([dict(robot=r, step=k, t_s=0.02 * (k + 1), vx=v, seed=seed)
+                             for r, (v, n) in enumerate(zip(vx_by_robot, steps)) for k in range(n)])
+
+    # seed 1: robots at 1 and 3 m/s (mean 2); seed 2: 4 m/s, then only 6 m/s after step 2 ...
+    traces = {1: tr(1, (1.0, 3.0), (3, 3)), 2: tr(2, (4.0, 6.0), (2, 3)), 3: tr(3, (0.5,), (2,))}
+    s = R.speed_over_seeds(traces).set_index("t_s")
+    np.testing.assert_allclose(s["mean"].to_numpy(), [(2 + 5 + 0.5) / 3, (2 + 5 + 0.5) / 3, (2 + 6) / 2])
+    np.testing.assert_allclose(s["min"].to_numpy(), [0.5, 0.5, 2.0])
+    np.testing.assert_allclose(s["max"].to_numpy(), [5.0, 5.0, 6.0])
+    assert list(s["seeds"]) == [3, 3, 2]  # seed 3's robot is gone at the third step
+    none = {k: _dash_traces(True).assign(seed=k) for k in (1, 2, 3)}
+    abl = {k: _dash_traces(False).assign(seed=k) for k in (2, 3)}  # seed 1 has no ablation
+    assert R.plot_no_torque(none, abl, tmp_path / "fig6.png")
+    assert (tmp_path / "fig6.png").read_bytes()[:8] == PNG
+    assert not R.plot_no_torque(none, {}, tmp_path / "none.png") and not (tmp_path / "none.png").exists()
+    assert R.plot_torque_contacts(none[1], tmp_path / "fig5.png", by_seed=none)  # with every seed's panel
+    assert (tmp_path / "fig5.png").read_bytes()[:8] == PNG
+
+
 def test_a_seed_still_training_gets_its_own_curve_beside_its_cells_finished_seeds(tmp_path):
     root = tmp_path / "runs"
     _write_training(root / "velocity_flat_proposed" / "seed1", 0.2, 0.3, seed=1)
