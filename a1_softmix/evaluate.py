@@ -135,11 +135,6 @@ def output_dir(cfg, ckpt: Path | None, saved, trained: dict | None) -> Path:
     return run / "eval" / eval_tag(cfg, trained, checkpoint_suffix(cfg, ckpt, trained))
 
 
-def saved_config(ckpt: Path):
-    """The training config saved beside a checkpoint (rundir.saved_config), or None."""
-    return rundir.saved_config(ckpt.parent)
-
-
 def overrides_from_checkpoint(argv: list[str]) -> list[str]:
     """With ``checkpoint=PATH``, take task, terrain, controller, the weights' granularity and
     the seed (those the command does not name) from the training config saved beside the
@@ -149,7 +144,7 @@ def overrides_from_checkpoint(argv: list[str]) -> list[str]:
     if "checkpoint" not in given or "experiment" in given:
         return argv
     ckpt = Path(given["checkpoint"])
-    saved = saved_config(ckpt)
+    saved = rundir.saved_config(ckpt.parent)
     if saved is None:
         if "task" in given:
             return argv
@@ -350,7 +345,7 @@ def main(cfg) -> dict:
     if stack.action_dim > 0:
         trained = None
         ckpt = Path(cfg.checkpoint) if cfg.checkpoint else default_run_checkpoint(cfg)
-        saved = saved_config(ckpt)
+        saved = rundir.saved_config(ckpt.parent)
         if saved is not None:
             cfg = match_checkpoint(cfg, saved, ckpt, rundir.given_overrides())
             trained = {**physics_setup.of_config(saved), "arch": arch_of(saved)}
