@@ -417,7 +417,14 @@ def test_ctrl_c_on_a_sweep_of_two_trainings_side_by_side_saves_both_and_exits_13
         time.sleep(0.5)
     assert p.poll() is None, p.communicate()[1][-2000:]
     children = psutil.Process(p.pid).children(recursive=True)
-    time.sleep(3)  # a few iterations past model_0.pt
+
+    def iterations(r: Path) -> int:  # training.csv: a header, then a row per finished iteration
+        f = r / "training.csv"
+        return len(f.read_text().splitlines()) - 1 if f.exists() else 0
+
+    while min(map(iterations, runs)) < 3 and time.time() < deadline and p.poll() is None:
+        time.sleep(0.5)  # a few iterations past model_0.pt, however loaded the machine
+    assert min(map(iterations, runs)) >= 3, "a training did not reach 3 iterations in 300 s"
     if to == "launcher":  # the launcher alone (kill -INT): it passes the interrupt on to its jobs
         os.kill(p.pid, signal.SIGINT)
     else:  # Ctrl-C: every process of the group, then the launcher's copy reaches the jobs again

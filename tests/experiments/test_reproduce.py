@@ -97,9 +97,10 @@ def test_an_interrupted_stage_is_waited_for_while_it_saves_then_the_pipeline_exi
     pipeline = (f"import sys; from pathlib import Path; from experiments.reproduce import run_stage\n"
                 f"sys.exit(run_stage([sys.executable, '-c', {stage!r}], Path({str(tmp_path)!r})))\n")
     p = subprocess.Popen([sys.executable, "-c", pipeline], cwd=ROOT, env=dict(os.environ, PYTHONPATH=str(ROOT)))
-    deadline = time.time() + 30
+    deadline = time.time() + 120  # a loaded machine takes long to import the pipeline
     while not (tmp_path / "started").exists() and time.time() < deadline:
         time.sleep(0.05)
+    assert (tmp_path / "started").exists(), "the stage did not start in 120 s"
     os.kill(p.pid, signal.SIGINT)  # the pipeline alone, as `kill -INT` sends it
     assert p.wait(timeout=30) == 130
     assert saved.read_text() == "checkpoint"
