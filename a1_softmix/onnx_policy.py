@@ -4,9 +4,8 @@
 one ``policy.onnx`` (weights inside, no external-data file), with a dynamic batch axis and
 the observation and action layouts in its metadata; ``check`` runs it through onnxruntime
 beside the actor on a batch of observations and refuses a file whose actions differ by more
-than ``ATOL``; ``load`` gives an evaluator's policy function. ``actor_from_torchscript``
-rebuilds the actor of an exported TorchScript policy.pt (the committed runs have no
-checkpoint) so that it can be exported too.
+than ``ATOL``; ``load`` gives an evaluator's policy function. The committed runs, which
+have no checkpoint, are exported from their policy.pt's weights (policy.read_actor).
 
 Metadata (``metadata_props``, each a JSON string): ``observation`` and ``action``: lists of
 [name, size] in vector order; ``obs_dim`` and ``action_dim``: ints.
@@ -124,23 +123,6 @@ def load(path: Path | str, obs_dim: int, num_actions: int) -> Callable[[np.ndarr
         return sess.run([out.name], {inp.name: np.ascontiguousarray(obs, dtype=np.float32)})[0]
 
     return policy
-
-
-def actor_from_torchscript(module: torch.jit.ScriptModule, obs_dim: int, num_actions: int, actor_cfg: dict):
-    """The rsl-rl model (MLPModel, or heads.GroupHeadsModel: ``actor_cfg`` through
-    heads.actor_config) whose TorchScript export ``module`` is (rsl-rl's _TorchMLPModel holds the
-    actor's obs_normalizer and mlp under the actor's own names)."""
-    from tensordict import TensorDict
-
-    from a1_softmix import heads
-
-    cfg = {k: v for k, v in actor_cfg.items() if k != "class_name"}
-    probe = TensorDict({"policy": torch.zeros(1, obs_dim)}, batch_size=[1])
-    actor = heads.model_class(actor_cfg)(probe, {"actor": ["policy"]}, "actor", num_actions, **cfg)
-    missing, unexpected = actor.load_state_dict(module.state_dict(), strict=False)
-    if unexpected or any(not k.startswith("distribution") for k in missing):
-        raise ConfigError(f"the TorchScript policy does not fit the actor: missing {missing}, unexpected {unexpected}")
-    return actor.eval()
 
 
 def sample_observations(actor, n: int = 1024, seed: int = 0) -> np.ndarray:

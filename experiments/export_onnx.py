@@ -3,10 +3,10 @@
     python -m experiments.export_onnx results/runs [--seeds 1]
 
 For runs trained before every training exported ONNX (the committed ones have no
-checkpoint, only policy.pt and config.yaml). The actor is rebuilt from the TorchScript file
-(onnx_policy.actor_from_torchscript), exported with its layout metadata, and checked by
-onnxruntime against the TorchScript file itself on 1024 observations drawn from the policy's
-own normaliser statistics; a file that differs by more than onnx_policy.ATOL is removed and
+checkpoint, only policy.pt and config.yaml). The actor is rebuilt from the TorchScript file's
+weights, read as data (policy.read_actor: the file's code never runs), exported with its layout
+metadata, and checked by onnxruntime against that actor on 1024 observations drawn from the
+policy's own normaliser statistics; a file that differs by more than onnx_policy.ATOL is removed and
 the command exits non-zero.
 """
 
@@ -22,22 +22,21 @@ from omegaconf import OmegaConf
 from a1_softmix import heads, observations, onnx_policy
 from a1_softmix.control.stack import stack_layout
 from a1_softmix.errors import RunError
+from a1_softmix.policy import read_actor, tensor_policy
 
 
 def export_run(run: Path) -> float:
     """Write run/policy.onnx from run/policy.pt and run/config.yaml (or .hydra/config.yaml);
-    the largest action difference to the TorchScript policy."""
+    the largest action difference to the policy.pt's actor."""
     cfg_path = next(p for p in (run / "config.yaml", run / ".hydra" / "config.yaml") if p.is_file())
     cfg = OmegaConf.load(cfg_path)
     layout = stack_layout(cfg.controller)
-    module = torch.jit.load(str(run / "policy.pt"), map_location="cpu").eval()
-    actor = onnx_policy.actor_from_torchscript(module, observations.OBS_DIM, layout.action_dim,
-                                               heads.actor_config(OmegaConf.to_container(cfg.train.actor, resolve=True),
-                                                                  layout))
+    actor = read_actor(run / "policy.pt", observations.OBS_DIM, layout.action_dim,
+                       heads.actor_config(OmegaConf.to_container(cfg.train.actor, resolve=True), layout))
     out = run / "policy.onnx"
     onnx_policy.export(actor, out, onnx_policy.layout_metadata(observations.layout(), layout.parts))
     try:
-        return onnx_policy.check(out, module, onnx_policy.sample_observations(actor))
+        return onnx_policy.check(out, tensor_policy(actor), onnx_policy.sample_observations(actor))
     except onnx_policy.ExportError:
         out.unlink()
         raise

@@ -19,14 +19,33 @@ register_configs()
 
 @pytest.fixture
 def standing_policy(tmp_path) -> Path:
-    """A TorchScript policy of action 0 for every observation (84 -> 12): under joint-PD it holds
-    the middle of each joint's range, so the robot stands."""
-    torch = pytest.importorskip("torch")
-    zero = torch.nn.Linear(84, 12)
-    torch.nn.init.zeros_(zero.weight)
-    torch.nn.init.zeros_(zero.bias)
-    path = tmp_path / "stand.pt"
-    torch.jit.script(zero).save(str(path))
+    """An exported joint-PD velocity policy of action 0 for every observation: it holds the
+    middle of each joint's range, so the robot stands."""
+    return exported_policy(tmp_path / "stand.pt")
+
+
+def exported_policy(path: Path, bias: float = 0.0, task: str = "velocity", code=None) -> Path:
+    """The actor of ``make_cfg(f"+task={task}", "controller=joint_pd")`` exported
+    as training exports it (TorchScript, rsl-rl's as_jit) to ``path``, with its last layer's
+    weights zero and its biases ``bias``: every action is ``bias``, whatever it sees. ``code``:
+    a TorchScript module class taking the actor, saved instead of rsl-rl's export."""
+    import torch
+    from omegaconf import OmegaConf
+
+    from a1_softmix import heads
+    from a1_softmix.control.stack import stack_layout
+    from a1_softmix.observations import OBS_DIM
+    from a1_softmix.policy import build_actor
+
+    cfg = make_cfg(f"+task={task}", "controller=joint_pd")
+    layout = stack_layout(cfg.controller)
+    actor = build_actor(OBS_DIM, layout.action_dim,
+                        heads.actor_config(OmegaConf.to_container(cfg.train.actor, resolve=True), layout)).eval()
+    last = [m for m in actor.mlp.modules() if isinstance(m, torch.nn.Linear)][-1]
+    with torch.no_grad():
+        last.weight.zero_()
+        last.bias.fill_(bias)
+    torch.jit.script(actor.as_jit() if code is None else code(actor)).save(str(path))
     return path
 
 

@@ -7,12 +7,11 @@ from __future__ import annotations
 import json
 
 import pytest
-import torch
 
 from a1_softmix.config import override_args, physics_of
 from a1_softmix.errors import ConfigError
 from a1_softmix.physics_setup import training_setup
-from tests.conftest import make_cfg, run_module
+from tests.conftest import exported_policy, make_cfg, run_module
 
 TINY = ["scale=smoke", "env.num_envs=2", "env.num_workers=0", "eval.num_workers=0", "eval.num_envs=2",
         "eval.episode_s=0.2", "eval.traces=false"]
@@ -51,8 +50,7 @@ def test_a_checkpoint_is_evaluated_on_its_own_floor_and_another_floor_gets_a_fol
     (run / "config.yaml").write_text("task: {name: velocity}\nterrain: {name: flat, friction: 1.6}\n"
                                      "controller: {name: joint_pd}\nactuator: {name: a1_motor}\n"
                                      "env: {sim: {dt: 0.0025, decimation: 8}}\n")
-    zero = torch.nn.Linear(84, 12)
-    torch.jit.script(zero).save(str(run / "policy.pt"))
+    exported_policy(run / "policy.pt")
     for extra, tag in (([], "none_n2_ep0.2s"), (["terrain.friction=10"], "none_friction10_n2_ep0.2s")):
         r = run_module("a1_softmix.evaluate", f"checkpoint={run / 'policy.pt'}", *TINY, *extra, cwd=tmp_path,
                        timeout=120)

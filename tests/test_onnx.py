@@ -13,6 +13,7 @@ from omegaconf import OmegaConf
 
 from a1_softmix import observations, onnx_policy
 from a1_softmix.control.stack import stack_layout
+from a1_softmix.policy import read_actor, tensor_policy
 from tests.conftest import ROOT, run_module
 
 COMMITTED = sorted((ROOT / "results" / "runs").glob("*/seed1/policy.onnx"))
@@ -20,10 +21,12 @@ VELOCITY = ROOT / "results" / "runs" / "velocity_flat_proposed" / "seed1"
 
 
 def _actor(run):
+    """The run's config, its policy.pt as torch.jit.load runs it (the oracle: only tests run a
+    TorchScript file), and the actor the project rebuilds from that file's weights."""
     cfg = OmegaConf.load(run / "config.yaml")
     module = torch.jit.load(str(run / "policy.pt")).eval()
-    actor = onnx_policy.actor_from_torchscript(module, observations.OBS_DIM, stack_layout(cfg.controller).action_dim,
-                                               OmegaConf.to_container(cfg.train.actor, resolve=True))
+    actor = read_actor(run / "policy.pt", observations.OBS_DIM, stack_layout(cfg.controller).action_dim,
+                       OmegaConf.to_container(cfg.train.actor, resolve=True))
     return cfg, module, actor
 
 
@@ -37,13 +40,15 @@ def test_each_committed_onnx_policy_carries_its_layout_and_acts_as_its_torchscri
     assert onnx_policy.check(onnx, module, onnx_policy.sample_observations(actor, n=256, seed=3)) <= onnx_policy.ATOL
 
 
-def test_the_rebuilt_actor_is_the_torchscript_policy():
-    _, module, actor = _actor(VELOCITY)
-    x = torch.from_numpy(onnx_policy.sample_observations(actor, n=64))
-    from tensordict import TensorDict
-
-    with torch.inference_mode():
-        assert torch.allclose(actor(TensorDict({"policy": x}, batch_size=[64])), module(x), atol=1e-6)
+@pytest.mark.parametrize("run", [p.parent for p in COMMITTED], ids=[p.parent.parent.name for p in COMMITTED])
+def test_the_actor_rebuilt_from_a_policy_pts_weights_acts_as_the_torchscript_file_to_the_bit(run):
+    # so that evaluating policy.pt as data gives every committed evaluation's numbers unchanged
+    _, module, actor = _actor(run)
+    forward = tensor_policy(actor)
+    for n in (1, 64):
+        x = torch.from_numpy(onnx_policy.sample_observations(actor, n=n, seed=n))
+        with torch.inference_mode():
+            assert torch.equal(forward(x), module(x))
 
 
 def test_the_export_check_refuses_a_file_that_computes_something_else(tmp_path):

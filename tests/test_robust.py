@@ -17,7 +17,7 @@ import torch
 
 from a1_softmix import checkpoints, cli, rundir
 from a1_softmix.errors import ConfigError, NonFiniteError
-from tests.conftest import ROOT, make_cfg, run_module
+from tests.conftest import ROOT, exported_policy, make_cfg, run_module
 
 TINY = ["scale=smoke", "controller=joint_pd", "env.num_envs=2", "env.num_workers=0", "train.num_steps_per_env=4",
         "eval.num_workers=0"]
@@ -104,9 +104,7 @@ def test_case3_an_update_that_leaves_nan_parameters_stops_the_training_in_one_li
 
 
 def test_case3_an_all_nan_policy_is_named_in_its_evaluation(tmp_path):
-    nan = torch.nn.Linear(84, 12)
-    torch.nn.init.constant_(nan.bias, float("nan"))
-    torch.jit.script(nan).save(str(tmp_path / "nan.pt"))
+    exported_policy(tmp_path / "nan.pt", float("nan"))
     r = run_module("a1_softmix.evaluate", "+task=velocity", *TINY, f"checkpoint={tmp_path / 'nan.pt'}",
                    "eval.num_envs=2", "eval.episode_s=0.1", "eval.traces=false", cwd=tmp_path, timeout=120)
     assert r.returncode == 0, r.stderr[-2000:]
@@ -119,9 +117,7 @@ def _fake_run(d: Path, task="dash", extra="") -> Path:
     d.mkdir(parents=True)
     (d / "config.yaml").write_text(f"task: {{name: {task}}}\nterrain: {{name: flat}}\ncontroller: {{name: joint_pd}}\n"
                                    f"actuator: {{name: a1_motor}}\nenv: {{sim: {{dt: 0.0025, decimation: 8{extra}}}}}\n")
-    zero = torch.nn.Linear(84, 12)
-    torch.jit.script(zero).save(str(d / "policy.pt"))
-    return d / "policy.pt"
+    return exported_policy(d / "policy.pt", 0.0, task)
 
 
 @pytest.mark.parametrize("args,message", [

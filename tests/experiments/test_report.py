@@ -269,14 +269,12 @@ def test_a_run_still_training_is_labelled_in_progress_with_the_setup_of_its_hydr
 
 
 def test_render_writes_gif(tmp_path):
-    torch = pytest.importorskip("torch")
     import imageio.v3 as iio
 
     from experiments import render
+    from tests.conftest import exported_policy
 
-    policy = torch.jit.script(torch.nn.Linear(84, 12))
-    ckpt = tmp_path / "policy.pt"
-    policy.save(str(ckpt))
+    ckpt = exported_policy(tmp_path / "policy.pt")
     gif = tmp_path / "x.gif"
     render.main(["--checkpoint", str(ckpt), "--task", "velocity", "--terrain", "flat",
                  "--controller", "joint_pd", "--out", str(gif), "--seconds", "0.2"])
