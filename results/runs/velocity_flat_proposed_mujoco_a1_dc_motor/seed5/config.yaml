@@ -36,8 +36,8 @@ terrain:
   clip_to_plane: true
   plane_z: 0.0
 controller:
-  name: hybrid
-  mix: sum
+  name: proposed
+  mix: soft
   granularity: robot
   trainable: true
   pd:
@@ -45,6 +45,7 @@ controller:
     kd: 2.0
   members:
     joint_position: {}
+    ik: {}
     torque: {}
 actuator:
   name: a1_dc_motor
@@ -142,7 +143,7 @@ eval:
   redo: false
   trained_engine: null
 scale: paper
-seed: 3
+seed: 5
 resume: auto
 checkpoint: null
 ablation: none

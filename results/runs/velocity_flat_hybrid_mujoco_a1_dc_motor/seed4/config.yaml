@@ -36,8 +36,8 @@ terrain:
   clip_to_plane: true
   plane_z: 0.0
 controller:
-  name: proposed
-  mix: soft
+  name: hybrid
+  mix: sum
   granularity: robot
   trainable: true
   pd:
@@ -45,7 +45,6 @@ controller:
     kd: 2.0
   members:
     joint_position: {}
-    ik: {}
     torque: {}
 actuator:
   name: a1_dc_motor
@@ -143,7 +142,7 @@ eval:
   redo: false
   trained_engine: null
 scale: paper
-seed: 3
+seed: 4
 resume: auto
 checkpoint: null
 ablation: none
